@@ -1,0 +1,62 @@
+# Tessera: one build for the renderer library, the `tessera` executable and the test suites.
+cmake_minimum_required(VERSION 3.25)
+project(tessera VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TESSERA_BUILD_TESTS "Build the unit and golden test suites" ON)
+option(TESSERA_BUILD_BENCHMARKS "Build micro benchmarks (Google Benchmark)" OFF)
+set(TESSERA_SANITIZE "" CACHE STRING "Sanitizer build: address, thread, undefined or address,undefined")
+
+# Warnings and sanitizers live on one INTERFACE target that every Tessera target links.
+add_library(tessera_options INTERFACE)
+target_compile_options(tessera_options INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(TESSERA_SANITIZE)
+    target_compile_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -g)
+    target_link_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+# Debian's OpenImageIO CMake config names a missing OpenCV include dir; pkg-config works.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+# Data tables (CIE CMFs, illuminants, optical constants) are compiled in from the CSV copies in
+# data/ so the binary needs no data files at run time.
+include(cmake/EmbedTables.cmake)
+tessera_embed_tables(${CMAKE_BINARY_DIR}/generated/tessera_tables.inc
+    cie_xyz_1931 ${CMAKE_SOURCE_DIR}/data/cie/CIE_xyz_1931_2deg.csv
+    cie_d65 ${CMAKE_SOURCE_DIR}/data/cie/CIE_std_illum_D65.csv
+    cie_a ${CMAKE_SOURCE_DIR}/data/cie/CIE_std_illum_A_1nm.csv
+    cie_d50 ${CMAKE_SOURCE_DIR}/data/cie/CIE_std_illum_D50.csv
+    cornell_reflectance ${CMAKE_SOURCE_DIR}/data/cornell_box/cornell_box_reflectance.csv
+    glass_bk7 ${CMAKE_SOURCE_DIR}/data/optics/glass_BK7_eta_pbrt_v4.csv
+    metal_ag ${CMAKE_SOURCE_DIR}/data/optics/metal_Ag_eta_k.csv
+    metal_al ${CMAKE_SOURCE_DIR}/data/optics/metal_Al_eta_k.csv
+    metal_au ${CMAKE_SOURCE_DIR}/data/optics/metal_Au_eta_k.csv
+    metal_cu ${CMAKE_SOURCE_DIR}/data/optics/metal_Cu_eta_k.csv)
+
+file(GLOB_RECURSE TESSERA_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER TESSERA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/tessera_tables.inc)
+target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
+target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR
+    PkgConfig::OIIO CLI11::CLI11 fmt::fmt)
+
+add_executable(tessera ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
+target_link_libraries(tessera PRIVATE tessera_lib)
+
+if(TESSERA_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

@@ -1,0 +1,46 @@
+// The master image: exact fixed-point sums over a region of the image (the whole image, or a
+// crop), read out as floats only when written. Holds the metadata the EXR header records.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+#include "film/accum_buffer.h"
+#include "film/film_layout.h"
+
+namespace tessera {
+
+class Film {
+public:
+    /// full: the image rectangle [0,W)×[0,H); region: the part stored (⊆ full; a crop or all).
+    Film(const FilmLayout& layout, int width, int height, const IntRect& region);
+
+    const FilmLayout& layout() const { return layout_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
+    IntRect full() const { return {0, 0, width_, height_}; }
+    const IntRect& region() const { return accum_.rect(); }
+    AccumBuffer& accum() { return accum_; }
+    const AccumBuffer& accum() const { return accum_; }
+
+    /// Value channels of pixel (x, y) (in region) = Σ w·v / Σ w as double; 0 where Σ w = 0.
+    void pixel_values(int x, int y, double* out) const;
+    /// Linear sRGB of pixel (x, y): from XYZ (spectral films) or the AOV value directly.
+    Vec3d pixel_rgb(int x, int y) const;
+    /// Σ w of pixel (x, y).
+    double pixel_weight(int x, int y) const;
+
+    /// Free-form header attributes (seed, spp, sampler, ...), written as string attributes.
+    std::map<std::string, std::string>& metadata() { return metadata_; }
+    const std::map<std::string, std::string>& metadata() const { return metadata_; }
+
+private:
+    FilmLayout layout_;
+    int width_, height_;
+    AccumBuffer accum_;
+    std::map<std::string, std::string> metadata_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,15 @@
+# Test suites: one GoogleTest binary for all unit tests (each TEST its own CTest via
+# gtest_discover_tests, label `unit`), plus golden/stat/pov tests in tests/golden.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB TESSERA_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
+add_executable(tessera_unit_tests ${TESSERA_UNIT_TESTS})
+target_link_libraries(tessera_unit_tests PRIVATE tessera_lib GTest::gtest GTest::gtest_main)
+target_compile_definitions(tessera_unit_tests PRIVATE
+    TESSERA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TESSERA_BINARY_DIR="${CMAKE_BINARY_DIR}")
+gtest_discover_tests(tessera_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/golden/CMakeLists.txt)
+    add_subdirectory(golden)
+endif()
