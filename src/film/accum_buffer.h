@@ -17,17 +17,21 @@ struct IntRect {
     bool empty() const { return x1 <= x0 || y1 <= y0; }
     bool contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
     IntRect intersect(const IntRect& o) const;
-    IntRect expanded(int border) const { return {x0 - border, y0 - border, x1 + border, y1 + border}; }
+    IntRect expanded(int border) const {
+        return {x0 - border, y0 - border, x1 + border, y1 + border};
+    }
     bool operator==(const IntRect&) const = default;
 };
 
 class AccumBuffer {
-public:
+  public:
     AccumBuffer() = default;
     AccumBuffer(const IntRect& rect, int channels) { reset(rect, channels); }
 
-    /// Resizes (keeping capacity where possible) and zeroes.
+    /// Resizes (keeping capacity where possible), zeroes the sums and the overflow count.
+    /// Throws std::invalid_argument for a negative size.
     void reset(const IntRect& rect, int channels);
+    /// Zeroes the sums and the overflow count, keeping rect and channels.
     void clear();
 
     const IntRect& rect() const { return rect_; }
@@ -40,9 +44,14 @@ public:
         return data_.data() + (size_t(y - rect_.y0) * rect_.width() + (x - rect_.x0)) * channels_;
     }
     /// Adds value v (converted to fixed point) to channel c of pixel (x, y).
-    void add(int x, int y, int c, double v) { fixed_add(pixel(x, y)[c], to_fixed(v, overflows_), overflows_); }
+    void add(int x, int y, int c, double v) {
+        fixed_add(pixel(x, y)[c], to_fixed(v, overflows_), overflows_);
+    }
 
-    /// Adds this buffer's sums into dst where the rectangles overlap (exact, order-independent).
+    /// Adds this buffer's sums into dst where the rectangles overlap (exact int64 adds,
+    /// order-independent; saturations are counted in dst) and adds this buffer's overflow count
+    /// to dst's, so a tile's conversion overflows reach the film. Channel counts must match
+    /// (std::invalid_argument otherwise).
     void merge_into(AccumBuffer& dst) const;
 
     uint64_t overflows() const { return overflows_; }
@@ -51,7 +60,7 @@ public:
     const std::vector<int64_t>& data() const { return data_; }
     std::vector<int64_t>& data() { return data_; }
 
-private:
+  private:
     IntRect rect_;
     int channels_ = 0;
     std::vector<int64_t> data_;

@@ -13,8 +13,10 @@
 namespace tessera {
 
 class Film {
-public:
+  public:
     /// full: the image rectangle [0,W)×[0,H); region: the part stored (⊆ full; a crop or all).
+    /// Throws std::invalid_argument for a non-positive size or a region that is empty or not
+    /// inside the image. Not thread-safe (one writer at a time, like AccumBuffer).
     Film(const FilmLayout& layout, int width, int height, const IntRect& region);
 
     const FilmLayout& layout() const { return layout_; }
@@ -25,18 +27,21 @@ public:
     AccumBuffer& accum() { return accum_; }
     const AccumBuffer& accum() const { return accum_; }
 
-    /// Value channels of pixel (x, y) (in region) = Σ w·v / Σ w as double; 0 where Σ w = 0.
+    /// Value channels of pixel (x, y) (in region) = Σ w·v / Σ w as double, out[0..value_channels).
+    /// All 0 where Σ w <= 0: no sample, or (mitchell) negative lobes cancelling the positive
+    /// ones, where the ratio has no meaning.
     void pixel_values(int x, int y, double* out) const;
-    /// Linear sRGB of pixel (x, y): from XYZ (spectral films) or the AOV value directly.
+    /// Linear sRGB of pixel (x, y): xyz_to_linear_srgb(X, Y, Z) (spectral films) or the AOV value
+    /// directly; 0 where Σ w <= 0.
     Vec3d pixel_rgb(int x, int y) const;
-    /// Σ w of pixel (x, y).
+    /// Σ w of pixel (x, y) (unnormalised filter weight; may be <= 0 for mitchell).
     double pixel_weight(int x, int y) const;
 
     /// Free-form header attributes (seed, spp, sampler, ...), written as string attributes.
     std::map<std::string, std::string>& metadata() { return metadata_; }
     const std::map<std::string, std::string>& metadata() const { return metadata_; }
 
-private:
+  private:
     FilmLayout layout_;
     int width_, height_;
     AccumBuffer accum_;

@@ -33,10 +33,10 @@ struct FilmLayout {
     /// Index of X (Y, Z follow) in spectral mode.
     int xyz_channel() const { return bands; }
 
-    /// Per-channel values of one sample (weight channel excluded), written to out[0..value_channels).
-    /// Spectral: band b gets Σ_i [λ_i in b] L_i / (pdf_i · 4 · Δλ_b) (an estimate of the band's
-    /// mean spectral radiance); X,Y,Z get Σ_i x̄ȳz̄(λ_i)·L_i / (pdf_i · 4) as pbrt-v4's film.
-    /// Wavelengths with pdf 0 (terminated secondaries) contribute nothing.
+    /// Per-channel values of one sample (weight channel excluded), written to
+    /// out[0..value_channels). Spectral: band b gets Σ_i [λ_i in b] L_i / (pdf_i · 4 · Δλ_b) (an
+    /// estimate of the band's mean spectral radiance); X,Y,Z get Σ_i x̄ȳz̄(λ_i)·L_i / (pdf_i · 4) as
+    /// pbrt-v4's film. Wavelengths with pdf 0 (terminated secondaries) contribute nothing.
     void sample_values(const FilmSample& s, double* out) const;
 };
 

@@ -9,13 +9,17 @@
 namespace tessera {
 
 class Filter {
-public:
+  public:
     virtual ~Filter() = default;
     /// 1D profile f1(x); 0 for |x| >= radius(). May be negative (mitchell).
     virtual float eval_1d(float x) const = 0;
     /// Half-width of the support in pixels (same in x and y).
     virtual float radius() const = 0;
     virtual std::string name() const = 0;
+    /// Left limit of f1 at x -> radius(). 0 for the continuous filters, 1 for box. The splatter
+    /// uses it for a pixel centre exactly at +radius so that box supports tile the plane (a
+    /// sample on a pixel edge belongs to exactly one pixel).
+    virtual float edge_value() const { return 0.0f; }
     float eval(float x, float y) const { return eval_1d(x) * eval_1d(y); }
 };
 
@@ -30,16 +34,21 @@ int filter_border(float radius);
 
 /// Tabulated 1D profile: kTableSize entries over [0, radius], linear interpolation.
 /// Matches the analytic filter to the tolerance documented in filter.cpp (tested).
+/// Immutable after construction, so safe to share between threads.
 class FilterTable {
-public:
+  public:
     static constexpr int kTableSize = 1024;
     explicit FilterTable(const Filter& f);
     float radius() const { return radius_; }
-    /// Deterministic pure function of |x|.
+    /// Deterministic pure function of |x|; 0 for |x| >= radius().
     float eval_1d(float x) const;
+    /// Weight the splatter gives a pixel centre at offset x = centre − p: eval_1d(x), except
+    /// that x == +radius() gives the filter's edge_value() (so the support is (−r, r]).
+    float splat_weight_1d(float x) const { return x == radius_ ? edge_ : eval_1d(x); }
 
-private:
+  private:
     float radius_;
+    float edge_;
     float inv_step_;
     std::vector<float> table_;
 };

@@ -9,12 +9,18 @@
 namespace tessera {
 
 class Splatter {
-public:
-    /// image: the full image rectangle; splats never touch pixels outside it.
+  public:
+    /// image: the full image rectangle; splats never touch pixels outside it. Throws
+    /// std::invalid_argument for a filter radius above 31 pixels.
     Splatter(const FilmLayout& layout, const Filter& filter, const IntRect& image);
 
-    /// Adds the sample to every pixel of image ∩ buf.rect() within the support. The weight of
-    /// each pixel and each value are pure functions of the sample (bitwise reproducible).
+    /// Adds the sample to every pixel (i, j) of image ∩ buf.rect() whose centre offsets
+    /// dx = i + 0.5 − px, dy = j + 0.5 − py lie in (−r, r] (so a box of radius 0.5 hits exactly
+    /// the pixel containing p, also on pixel edges; the other filters are 0 at ±r anyway):
+    /// w = table(dx)·table(dy) (skipped when 0), w·value[c] to each value channel and w to the
+    /// weight channel. Values come from layout().sample_values once per sample. Weights and
+    /// values are pure functions of the sample (bitwise reproducible). Thread-safe for distinct
+    /// buffers (const; the table is immutable).
     void splat(const FilmSample& s, AccumBuffer& buf) const;
 
     /// Pixels a tile needs on each side of its window (filter_border(radius)).
@@ -23,7 +29,7 @@ public:
     const IntRect& image() const { return image_; }
     float radius() const { return table_.radius(); }
 
-private:
+  private:
     FilmLayout layout_;
     FilterTable table_;
     IntRect image_;

@@ -9,7 +9,8 @@
 
 namespace tessera {
 
-/// The sigmoid-polynomial spectrum itself (values in (0, 1)).
+/// The sigmoid-polynomial spectrum itself: eval = scale · s(c0 λ² + c1 λ + c2) · illuminant(λ)
+/// (the illuminant factor is 1 when absent); s has values in [0, 1]. Immutable, thread-safe.
 class SigmoidPolynomialSpectrum final : public Spectrum {
 public:
     explicit SigmoidPolynomialSpectrum(std::array<double, 3> c, float scale = 1.0f,
@@ -17,7 +18,14 @@ public:
         : c_(c), scale_(scale), illum_(std::move(illuminant)) {}
     float eval(float lambda) const override;
     float max_value() const override;
+    /// Polynomial coefficients (c0, c1, c2) in ρ(λ) = s(c0 λ² + c1 λ + c2), λ in nm (pbrt-v4's
+    /// convention; the fit works in a normalised variable internally and converts).
     const std::array<double, 3>& coefficients() const { return c_; }
+    float scale() const { return scale_; }
+    /// The illuminant factor (RGB illuminant spectra) or nullptr.
+    const SpectrumPtr& illuminant() const { return illum_; }
+    /// pbrt-v4 measures an RGB illuminant spectrum's luminance by its illuminant alone.
+    const Spectrum& photometric_basis() const override { return illum_ ? *illum_ : *this; }
 
 private:
     std::array<double, 3> c_;

@@ -26,6 +26,9 @@ public:
     }
     /// True when eval is the same for every wavelength (e.g. a constant IOR: no dispersion).
     virtual bool is_constant() const { return false; }
+    /// The spectrum spectrum_to_photometric measures: itself, except an RGB illuminant
+    /// spectrum, whose RGB factor pbrt-v4 ignores there (only its illuminant counts).
+    virtual const Spectrum& photometric_basis() const { return *this; }
 };
 
 using SpectrumPtr = std::shared_ptr<const Spectrum>;
@@ -50,7 +53,8 @@ public:
     float max_value() const override;
     const std::vector<float>& lambdas() const { return lambda_; }
     const std::vector<float>& values() const { return value_; }
-    /// Same as pbrt's FromInterleaved for named spectra: values extended constant to 360/830 nm.
+    /// Same as pbrt's FromInterleaved for named spectra: the end values are repeated at 359 nm
+    /// and 831 nm (pbrt's Lambda_min − 1, Lambda_max + 1) when the table does not reach them.
     static std::shared_ptr<PiecewiseLinearSpectrum> extended(std::vector<float> lambdas,
                                                              std::vector<float> values);
 

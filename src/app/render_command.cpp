@@ -1,0 +1,404 @@
+// The render pipeline: scene → settings (flags override the file) → film → image sampler →
+// EXR / PNG / partial / stats, with SIGINT/SIGTERM writing what is rendered before exiting.
+#include "app/render_command.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "app/render_source.h"
+#include "film/exr_io.h"
+#include "film/partial_file.h"
+#include "film/png_io.h"
+#include "film/splatter.h"
+#include "render/image_sampler.h"
+#include "scene/parser.h"
+#include "scene/scene_builder.h"
+
+namespace tessera {
+
+namespace {
+
+/// A command-line problem: the message names the flag.
+struct FlagError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+std::vector<long long> parse_ints(const std::string& flag, const std::string& text, char sep,
+                                  size_t count) {
+    std::vector<long long> v;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, sep)) {
+        try {
+            size_t pos = 0;
+            const long long x = std::stoll(item, &pos);
+            if (pos != item.size()) throw std::invalid_argument(item);
+            v.push_back(x);
+        } catch (const std::exception&) {
+            throw FlagError(flag + ": \"" + text + "\" is not a list of " + std::to_string(count) +
+                            " integers separated by '" + sep + "'");
+        }
+    }
+    if (v.size() != count)
+        throw FlagError(flag + ": expected " + std::to_string(count) + " integers separated by '" +
+                        sep + "', got \"" + text + "\"");
+    return v;
+}
+
+uint64_t fnv1a(const std::string& bytes, uint64_t h = 1469598103934665603ULL) {
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+std::string scene_hash(const SceneDesc& desc) {
+    uint64_t h = 1469598103934665603ULL;
+    for (const auto& f : desc.files) {
+        std::ifstream in(f, std::ios::binary);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        h = fnv1a(ss.str(), h);
+    }
+    return fmt::format("{:016x}", h);
+}
+
+/// Blocks SIGINT/SIGTERM in every thread and turns them into a stop request from one watcher.
+class SignalWatcher {
+public:
+    explicit SignalWatcher(ImageSampler& sampler) : sampler_(sampler) {
+        sigemptyset(&set_);
+        sigaddset(&set_, SIGINT);
+        sigaddset(&set_, SIGTERM);
+        pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+        thread_ = std::thread([this] {
+            while (!done_.load()) {
+                timespec ts{0, 100'000'000};
+                const int sig = sigtimedwait(&set_, nullptr, &ts);
+                if (sig == SIGINT || sig == SIGTERM) {
+                    signal_.store(sig);
+                    sampler_.request(TaskType::kWriteExit);
+                }
+            }
+        });
+    }
+    ~SignalWatcher() {
+        done_.store(true);
+        thread_.join();
+    }
+    int signal() const { return signal_.load(); }
+
+private:
+    ImageSampler& sampler_;
+    sigset_t set_;
+    std::thread thread_;
+    std::atomic<bool> done_{false};
+    std::atomic<int> signal_{0};
+};
+
+class Progress {
+public:
+    explicit Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO)) {}
+    void update(uint64_t done, uint64_t total) {
+        if (quiet_) return;
+        const auto now = std::chrono::steady_clock::now();
+        const double since = std::chrono::duration<double>(now - last_).count();
+        if (since < (tty_ ? 0.25 : 5.0) && done != total) return;
+        last_ = now;
+        const double elapsed = std::chrono::duration<double>(now - start_).count();
+        const double rate = elapsed > 0 ? double(done) / elapsed : 0;
+        std::string line;
+        if (total > 0) {
+            const double frac = double(done) / double(total);
+            const double eta = rate > 0 ? double(total - done) / rate : 0;
+            if (tty_) {
+                const int w = 30, filled = int(frac * w);
+                line = fmt::format("\r[{}{}] {:5.1f}%  {:.3g} samples/s  ETA {:.0f}s ",
+                                   std::string(size_t(filled), '#'), std::string(size_t(w - filled), '.'),
+                                   100 * frac, rate, eta);
+            } else {
+                line = fmt::format("progress: {:.1f}% ({} samples, {:.3g} samples/s, ETA {:.0f}s)\n",
+                                   100 * frac, done, rate, eta);
+            }
+        } else {
+            line = tty_ ? fmt::format("\r{} samples  {:.3g} samples/s ", done, rate)
+                        : fmt::format("progress: {} samples ({:.3g} samples/s)\n", done, rate);
+        }
+        std::cerr << line << std::flush;
+        printed_ = true;
+    }
+    void finish() {
+        if (printed_ && tty_) std::cerr << "\n";
+    }
+
+private:
+    bool quiet_, tty_;
+    bool printed_ = false;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point last_{};
+};
+
+void print_debug_sample(const RenderSource& source, const Splatter& splatter, int x, int y,
+                        uint64_t s) {
+    PathTrace trace;
+    FilmSample fs;
+    source.run(x, y, s, fs, &trace);
+    for (const auto& l : trace.lines()) std::cout << l << "\n";
+    const FilmLayout& layout = splatter.layout();
+    std::vector<double> values(size_t(layout.value_channels()));
+    layout.sample_values(fs, values.data());
+    std::cout << "film values of this sample:";
+    for (double v : values) std::cout << fmt::format(" {:.9g}", v);
+    std::cout << "\n";
+    // The splat: which pixels receive it, with which filter weight (from the same table).
+    AccumBuffer probe(IntRect{x - splatter.border() - 1, y - splatter.border() - 1,
+                              x + splatter.border() + 2, y + splatter.border() + 2}
+                          .intersect(splatter.image()),
+                      layout.channels());
+    splatter.splat(fs, probe);
+    const IntRect& r = probe.rect();
+    for (int py = r.y0; py < r.y1; ++py)
+        for (int px = r.x0; px < r.x1; ++px) {
+            const int64_t w = probe.pixel(px, py)[layout.weight_channel()];
+            if (w != 0)
+                std::cout << fmt::format("splat to pixel ({}, {}): weight {:.9g}\n", px, py,
+                                         from_fixed(w));
+        }
+}
+
+int render(const RenderCommandOptions& o) {
+    ParseOptions po;
+    SceneDesc desc = parse_scene_file(o.scene, po);
+    BuildOptions bo;
+    bo.lenient = o.lenient;
+    BuiltScene built = build_scene(desc, bo);
+    RenderSettings& st = built.settings;
+
+    // ---- flags override the scene file ----
+    int width = st.width, height = st.height;
+    if (!o.resolution.empty()) {
+        const auto v = parse_ints("--resolution", o.resolution, 'x', 2);
+        if (v[0] <= 0 || v[1] <= 0 || v[0] > 65536 || v[1] > 65536)
+            throw FlagError("--resolution: width and height must be in [1, 65536], got \"" +
+                            o.resolution + "\"");
+        width = int(v[0]);
+        height = int(v[1]);
+    }
+    const uint64_t spp = o.spp.value_or(st.spp);
+    const uint64_t seed = o.seed.value_or(st.seed);
+    const int threads = o.threads.value_or(int(std::max(1u, std::thread::hardware_concurrency())));
+    IntegratorOptions io = st.integrator;
+    if (!o.integrator.empty()) io.name = o.integrator;
+    if (o.max_depth) io.max_depth = *o.max_depth;
+    std::unique_ptr<Integrator> integrator;
+    try {
+        integrator = make_integrator(io);
+    } catch (const std::invalid_argument& e) {
+        throw FlagError(std::string("--integrator: ") + e.what());
+    }
+    FilmLayout layout = FilmLayout::from_preset("s18v");
+    if (st.spectral_film) layout = st.layout;
+    if (!o.spectrum.empty()) {
+        try {
+            layout = FilmLayout::from_preset(o.spectrum);
+        } catch (const std::invalid_argument& e) {
+            throw FlagError(std::string("--spectrum: ") + e.what());
+        }
+    }
+    if (integrator->is_aov()) layout = FilmLayout::aov();
+    std::string filter_name = o.filter.empty() ? st.filter : (o.filter == "triangle" ? "tent" : o.filter);
+    float radius = st.filter_radius;
+    if (!o.filter.empty() && o.filter != desc.filter.type) radius = 0;  // that filter's default
+    if (o.filter_radius) radius = *o.filter_radius;
+    std::unique_ptr<Filter> filter = make_filter(filter_name, radius, st.filter_sigma);
+
+    // ---- region of the image to produce ----
+    IntRect region{0, 0, width, height};
+    if (st.has_crop) {
+        const float* c = st.crop_window;  // pbrt: x0 x1 y0 y1 in NDC, pixel bounds by ceil
+        region = IntRect{int(std::ceil(width * c[0])), int(std::ceil(height * c[2])),
+                         int(std::ceil(width * c[1])), int(std::ceil(height * c[3]))}
+                     .intersect(region);
+    }
+    if (!o.crop.empty()) {
+        const auto v = parse_ints("--crop", o.crop, ',', 4);
+        region = IntRect{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
+        if (region.empty() || !(IntRect{0, 0, width, height}.intersect(region) == region))
+            throw FlagError("--crop: " + o.crop + " is empty or not inside the " +
+                            std::to_string(width) + "x" + std::to_string(height) + " image");
+    }
+    if (!o.pixel.empty()) {
+        const auto v = parse_ints("--pixel", o.pixel, ',', 2);
+        region = IntRect{int(v[0]), int(v[1]), int(v[0]) + 1, int(v[1]) + 1};
+        if (!(IntRect{0, 0, width, height}.intersect(region) == region))
+            throw FlagError("--pixel: " + o.pixel + " is not inside the image");
+    }
+    uint64_t sample_begin = 0, sample_end = spp;
+    const bool partial = !o.sample_range.empty();
+    if (partial) {
+        const auto v = parse_ints("--sample-range", o.sample_range, ':', 2);
+        if (v[0] < 0 || v[1] <= v[0])
+            throw FlagError("--sample-range: need 0 <= A < B, got \"" + o.sample_range + "\"");
+        sample_begin = uint64_t(v[0]);
+        sample_end = uint64_t(v[1]);
+    }
+    const bool unlimited = spp == 0 && !partial;
+
+    finish_scene(built, width, height);
+    const Scene& scene = *built.scene;
+    RenderSource source(scene, *integrator, seed, st.imaging_ratio);
+    Splatter splatter(layout, *filter, IntRect{0, 0, width, height});
+
+    if (!o.debug_sample.empty()) {
+        const auto v = parse_ints("--debug-sample", o.debug_sample, ',', 3);
+        if (v[0] < 0 || v[1] < 0 || v[0] >= width || v[1] >= height || v[2] < 0)
+            throw FlagError("--debug-sample: " + o.debug_sample + " is not a pixel of the image and a sample index >= 0");
+        print_debug_sample(source, splatter, int(v[0]), int(v[1]), uint64_t(v[2]));
+        return 0;
+    }
+
+    Film film(layout, width, height, region);
+    const std::string shash = scene_hash(desc);
+    auto& md = film.metadata();
+    md["seed"] = std::to_string(seed);
+    md["spp"] = unlimited ? "unlimited" : std::to_string(sample_end - sample_begin);
+    md["sample_range"] = std::to_string(sample_begin) + ":" + (unlimited ? "" : std::to_string(sample_end));
+    md["sampler"] = o.sampler;
+    md["threads"] = std::to_string(threads);
+    md["filter"] = fmt::format("{}:{}", filter->name(), filter->radius());
+    md["integrator"] = fmt::format("{}:maxdepth={}", integrator->name(), io.max_depth);
+    md["spectrum"] = layout.preset;
+    md["scene"] = o.scene;
+    md["scene_hash"] = shash;
+    md["version"] = TESSERA_VERSION;
+
+    std::string output = o.output.empty() ? (partial ? st.filename + ".tspart" : st.filename) : o.output;
+    TonemapOptions tm;
+    tm.exposure = o.exposure;
+    tm.op = parse_tonemap_operator(o.tonemap);
+    ExrOptions eo;
+    eo.half = o.half;
+
+    SamplerOptions so;
+    so.kind = o.sampler == "stochastic" ? SamplerOptions::Kind::kStochastic : SamplerOptions::Kind::kTiled;
+    so.threads = threads;
+    so.tile_size = o.tile_size;
+    so.tile_multiplier = o.tile_multiplier;
+    so.sample_begin = sample_begin;
+    so.sample_end = unlimited ? sample_begin + 1 : sample_end;
+    so.unlimited = unlimited;
+
+    auto write_outputs = [&](const Film& f, double seconds) {
+        Film copy = f;  // metadata for this write
+        copy.metadata()["render_seconds"] = fmt::format("{:.3f}", seconds);
+        copy.metadata()["overflows"] = std::to_string(f.accum().overflows());
+        if (partial) {
+            PartialInfo pi;
+            pi.scene_hash = shash;
+            pi.seed = seed;
+            pi.filter = copy.metadata()["filter"];
+            pi.integrator = copy.metadata()["integrator"];
+            pi.sample_begin = sample_begin;
+            pi.sample_end = sample_end;
+            pi.spp = sample_end - sample_begin;
+            write_partial(output, copy, pi);
+        } else {
+            write_exr(output, copy, eo);
+        }
+        if (!o.png.empty()) write_png(o.png, copy, tm);
+    };
+
+    ImageSampler sampler;
+    SignalWatcher signals(sampler);
+    Progress progress(o.quiet);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto seconds = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    SamplerHooks hooks;
+    hooks.on_progress = [&](uint64_t done, uint64_t total) { progress.update(done, total); };
+    hooks.on_write = [&](const Film& f, TaskType, const std::string&) { write_outputs(f, seconds()); };
+    SamplerStats stats = sampler.run(source, splatter, film, so, hooks);
+    progress.finish();
+    if (!stats.stopped_early) write_outputs(film, stats.wall_seconds);
+
+    if (stats.dropped > 0)
+        std::cerr << fmt::format(
+            "tessera: warning: {} non-finite sample(s) were dropped; the first: "
+            "tessera render {} --debug-sample {},{},{}\n",
+            stats.dropped, o.scene, stats.first_dropped.x, stats.first_dropped.y,
+            stats.first_dropped.s);
+    if (stats.overflows > 0)
+        std::cerr << fmt::format("tessera: warning: {} fixed-point overflow(s) were clamped\n",
+                                 stats.overflows);
+    if (!o.stats_json.empty()) {
+        std::ofstream js(o.stats_json);
+        js << to_json(stats, {{"peak_rss_bytes", std::to_string(peak_rss_bytes())},
+                              {"master_image_bytes", std::to_string(film.accum().bytes())},
+                              {"width", std::to_string(width)},
+                              {"height", std::to_string(height)},
+                              {"channels", std::to_string(layout.channels())},
+                              {"spp", std::to_string(sample_end - sample_begin)},
+                              {"scene", json_quote(o.scene)}})
+           << "\n";
+        if (!js) throw std::runtime_error("cannot write " + o.stats_json);
+    }
+    if (!o.quiet) {
+        std::cerr << fmt::format("rendered {} samples in {:.2f} s ({:.4g} samples/s, {} threads, {})\n",
+                                 stats.samples, stats.wall_seconds, stats.samples_per_second,
+                                 threads, o.sampler);
+        std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
+    }
+    if (signals.signal() == SIGINT) return 130;
+    if (signals.signal() == SIGTERM) return 143;
+    return 0;
+}
+
+}  // namespace
+
+int run_render_command(const RenderCommandOptions& o) {
+    try {
+        return render(o);
+    } catch (const SceneError& e) {
+        std::cerr << e.what() << "\n";
+        return 2;
+    } catch (const FlagError& e) {
+        std::cerr << "tessera render: error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "tessera render: error: " << e.what() << "\n";
+        return 2;
+    }
+}
+
+int run_merge_command(const MergeCommandOptions& o) {
+    try {
+        std::vector<PartialFile> parts;
+        for (const auto& p : o.parts) parts.push_back(read_partial(p));
+        PartialFile merged = merge_partial_files(parts);
+        const std::string& out = o.output;
+        if (out.size() > 7 && out.substr(out.size() - 7) == ".tspart")
+            write_partial(out, merged.film, merged.info);
+        else
+            write_exr(out, merged.film);
+        if (!o.png.empty()) write_png(o.png, merged.film);
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "tessera merge: error: " << e.what() << "\n";
+        return 2;
+    }
+}
+
+}  // namespace tessera

@@ -1,0 +1,46 @@
+// `tessera render`: the options a user gives on the command line, and the pipeline that loads
+// the scene, runs the image sampler and writes the outputs.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+#include <string>
+
+namespace tessera {
+
+struct RenderCommandOptions {
+    std::string scene;
+    std::string output;  ///< -o; default: the Film's filename (or the partial for --sample-range)
+    std::string png;     ///< --png
+    std::optional<uint64_t> spp, seed;
+    std::optional<int> threads;
+    std::string resolution;  ///< "WxH"
+    std::string spectrum;    ///< preset name
+    std::string integrator;
+    std::optional<int> max_depth;
+    std::string sampler = "tiled";
+    int tile_size = 32;
+    double tile_multiplier = 1.5;
+    std::string filter;
+    std::optional<float> filter_radius;
+    std::string crop, pixel, sample_range, debug_sample;
+    std::string stats_json;
+    float exposure = 0;
+    std::string tonemap = "clamp";
+    bool half = false;
+    bool lenient = false;
+    bool quiet = false;
+};
+
+/// Exit codes: 0 done, 2 bad input (scene, flags, files), 130/143 interrupted (image written).
+int run_render_command(const RenderCommandOptions& options);
+
+struct MergeCommandOptions {
+    std::vector<std::string> parts;
+    std::string output;
+    std::string png;
+};
+int run_merge_command(const MergeCommandOptions& options);
+
+}  // namespace tessera

@@ -1,0 +1,212 @@
+// Spectral EXR writing (OpenEXR directly, for custom channel names, windows and attributes),
+// image reading through OpenImageIO, and the pixel-data hash the determinism tests compare.
+#include "film/exr_io.h"
+
+#include <ImathBox.h>
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfStringAttribute.h>
+#include <OpenImageIO/imageio.h>
+#include <half.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+namespace tessera {
+
+namespace {
+
+#ifdef TESSERA_VERSION
+constexpr const char* kVersion = TESSERA_VERSION;
+#else
+constexpr const char* kVersion = "unknown";
+#endif
+
+std::string float_text(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+struct Fnv1a {
+    uint64_t h = 14695981039346656037ull;
+    void bytes(const void* p, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(p);
+        for (size_t i = 0; i < n; ++i) {
+            h ^= b[i];
+            h *= 1099511628211ull;
+        }
+    }
+    void u32(uint32_t v) {
+        unsigned char b[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
+        bytes(b, 4);
+    }
+};
+
+}  // namespace
+
+std::string spectral_channel_name(float lambda_nm) {
+    // Integer formatting instead of printf("%f") so the separator never follows the C locale.
+    const long long micro = std::llround(double(lambda_nm) * 1e6);
+    const long long whole = micro / 1000000, frac = std::llabs(micro % 1000000);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "S0.%s%lld,%06lldnm", micro < 0 && whole == 0 ? "-" : "", whole,
+                  frac);
+    return buf;
+}
+
+FilmReadout film_readout(const Film& film, bool xyz) {
+    const FilmLayout& l = film.layout();
+    const bool spectral = l.mode == FilmLayout::Mode::kSpectral;
+    FilmReadout r;
+    if (spectral) {
+        for (int b = 0; b < l.bands; ++b)
+            r.channels.push_back(spectral_channel_name(l.band_center(b)));
+        if (xyz) r.channels.insert(r.channels.end(), {"X", "Y", "Z"});
+    }
+    r.channels.insert(r.channels.end(), {"R", "G", "B", "W"});
+    const IntRect& reg = film.region();
+    r.width = reg.width();
+    r.height = reg.height();
+    const size_t nc = r.channels.size();
+    r.pixels.resize(size_t(r.width) * r.height * nc);
+    std::vector<double> v(l.value_channels());
+    for (int y = reg.y0; y < reg.y1; ++y) {
+        for (int x = reg.x0; x < reg.x1; ++x) {
+            float* out = &r.pixels[(size_t(y - reg.y0) * r.width + (x - reg.x0)) * nc];
+            size_t k = 0;
+            if (spectral) {
+                film.pixel_values(x, y, v.data());
+                for (int b = 0; b < l.bands; ++b) out[k++] = float(v[b]);
+                if (xyz)
+                    for (int c = 0; c < 3; ++c) out[k++] = float(v[l.xyz_channel() + c]);
+            }
+            const Vec3d rgb = film.pixel_rgb(x, y);
+            out[k++] = float(rgb.x);
+            out[k++] = float(rgb.y);
+            out[k++] = float(rgb.z);
+            out[k++] = float(film.pixel_weight(x, y));
+        }
+    }
+    return r;
+}
+
+void write_exr(const std::string& path, const Film& film, const ExrOptions& options) {
+    const FilmReadout r = film_readout(film, options.xyz);
+    const IntRect& reg = film.region();
+    const FilmLayout& l = film.layout();
+    const std::string tmp = path + ".tmp";
+    try {
+        const Imath::Box2i display({0, 0}, {film.width() - 1, film.height() - 1});
+        const Imath::Box2i data({reg.x0, reg.y0}, {reg.x1 - 1, reg.y1 - 1});
+        Imf::Header header(display, data);
+        header.compression() = Imf::ZIP_COMPRESSION;
+
+        auto put = [&header](const std::string& name, const std::string& value) {
+            header.insert(name, Imf::StringAttribute(value));
+        };
+        if (l.mode == FilmLayout::Mode::kSpectral) {
+            put("spectralLayoutVersion", "1.0");
+            put("emissiveUnits", options.emissive_units);
+            put("tessera:spectrum", l.preset);
+            put("tessera:bands", std::to_string(l.bands));
+            put("tessera:lambda_min", float_text(l.lambda_min));
+            put("tessera:lambda_max", float_text(l.lambda_max));
+        } else {
+            put("tessera:spectrum", "aov");
+        }
+        put("tessera:version", kVersion);
+        put("tessera:overflows", std::to_string(film.accum().overflows()));
+        for (const auto& [k, v] : film.metadata())
+            put(k.rfind("tessera:", 0) == 0 ? k : "tessera:" + k, v);
+        for (const auto& [k, v] : options.attributes) put(k, v);
+
+        const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
+        const size_t nc = r.channels.size();
+        std::vector<half> halves;
+        const char* base = reinterpret_cast<const char*>(r.pixels.data());
+        size_t elem = sizeof(float);
+        if (options.half) {
+            halves.assign(r.pixels.begin(), r.pixels.end());
+            base = reinterpret_cast<const char*>(halves.data());
+            elem = sizeof(half);
+        }
+        Imf::FrameBuffer fb;
+        for (size_t c = 0; c < nc; ++c) {
+            header.channels().insert(r.channels[c], Imf::Channel(type));
+            fb.insert(r.channels[c], Imf::Slice::Make(type, base + c * elem, data, nc * elem,
+                                                      nc * elem * size_t(r.width)));
+        }
+        Imf::OutputFile out(tmp.c_str(), header);
+        out.setFrameBuffer(fb);
+        out.writePixels(r.height);
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error("cannot write EXR '" + path + "': " + e.what());
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error("cannot write EXR '" + path + "': rename from '" + tmp +
+                                 "' failed");
+    }
+}
+
+int ImageData::channel_index(const std::string& name) const {
+    for (size_t i = 0; i < channels.size(); ++i)
+        if (channels[i] == name) return int(i);
+    return -1;
+}
+
+ImageData read_image(const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    ImageData d;
+    d.width = spec.width;
+    d.height = spec.height;
+    d.x0 = spec.x;
+    d.y0 = spec.y;
+    d.display_x0 = spec.full_x;
+    d.display_y0 = spec.full_y;
+    d.display_width = spec.full_width;
+    d.display_height = spec.full_height;
+    d.channels = spec.channelnames;
+    for (const OIIO::ParamValue& p : spec.extra_attribs)
+        if (p.type() == OIIO::TypeDesc::STRING)
+            d.attributes[p.name().string()] = p.get_ustring().string();
+    d.pixels.resize(size_t(d.width) * d.height * spec.nchannels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, d.pixels.data()))
+        throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
+    in->close();
+    return d;
+}
+
+uint64_t pixel_hash(const Film& film) {
+    const FilmReadout r = film_readout(film, ExrOptions{}.xyz);
+    const IntRect& reg = film.region();
+    Fnv1a h;
+    for (int v : {film.width(), film.height(), reg.x0, reg.y0, reg.x1, reg.y1}) h.u32(uint32_t(v));
+    for (const std::string& c : r.channels) h.bytes(c.c_str(), c.size() + 1);
+    for (float f : r.pixels) {
+        uint32_t bits;
+        std::memcpy(&bits, &f, 4);
+        h.u32(bits);
+    }
+    return h.h;
+}
+
+std::string film_hash_hex(const Film& film) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(pixel_hash(film)));
+    return buf;
+}
+
+}  // namespace tessera

@@ -1,0 +1,358 @@
+// Binary partial files (format in partial_file.h): streaming little-endian writer and a reader
+// that validates every size before allocating, and the exact merge of partials.
+#include "film/partial_file.h"
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace tessera {
+
+namespace {
+
+constexpr char kMagic[8] = {'T', 'S', 'R', 'P', 'A', 'R', 'T', '1'};
+constexpr uint64_t kMaxString = uint64_t(1) << 30;
+constexpr int kMaxSide = 1 << 20;
+
+struct Fnv1a {
+    uint64_t h = 14695981039346656037ull;
+    void update(const unsigned char* b, size_t n) {
+        for (size_t i = 0; i < n; ++i) {
+            h ^= b[i];
+            h *= 1099511628211ull;
+        }
+    }
+};
+
+class Writer {
+  public:
+    explicit Writer(const std::string& path) : out_(path, std::ios::binary | std::ios::trunc) {}
+    bool ok() const { return bool(out_); }
+    void raw(const void* p, size_t n) {
+        const auto* b = static_cast<const unsigned char*>(p);
+        hash_.update(b, n);
+        out_.write(reinterpret_cast<const char*>(b), std::streamsize(n));
+    }
+    void u64(uint64_t v) {
+        unsigned char b[8];
+        for (int i = 0; i < 8; ++i) b[i] = uint8_t(v >> (8 * i));
+        raw(b, 8);
+    }
+    void u32(uint32_t v) {
+        unsigned char b[4];
+        for (int i = 0; i < 4; ++i) b[i] = uint8_t(v >> (8 * i));
+        raw(b, 4);
+    }
+    void i32(int32_t v) { u32(uint32_t(v)); }
+    void f32(float v) {
+        uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        u32(bits);
+    }
+    void str(const std::string& s) {
+        u64(s.size());
+        raw(s.data(), s.size());
+    }
+    void i64s(const std::vector<int64_t>& v) {
+        // Chunked so a large film is not duplicated in memory.
+        unsigned char buf[8 * 4096];
+        size_t k = 0;
+        for (int64_t x : v) {
+            const uint64_t u = uint64_t(x);
+            for (int i = 0; i < 8; ++i) buf[k++] = uint8_t(u >> (8 * i));
+            if (k == sizeof buf) {
+                raw(buf, k);
+                k = 0;
+            }
+        }
+        if (k) raw(buf, k);
+    }
+    uint64_t hash() const { return hash_.h; }
+    void close() { out_.close(); }
+
+  private:
+    std::ofstream out_;
+    Fnv1a hash_;
+};
+
+class Reader {
+  public:
+    Reader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+        if (!in_) fail("cannot open");
+        std::error_code ec;
+        size_ = std::filesystem::file_size(path, ec);
+        if (ec) fail("cannot determine the file size");
+    }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw std::runtime_error("partial file '" + path_ + "': " + what);
+    }
+    void raw(void* p, size_t n, const char* what) {
+        if (n > size_ - pos_) fail(std::string("truncated (reading ") + what + ")");
+        in_.read(static_cast<char*>(p), std::streamsize(n));
+        if (!in_) fail(std::string("read error (reading ") + what + ")");
+        hash_.update(static_cast<const unsigned char*>(p), n);
+        pos_ += n;
+    }
+    uint64_t u64(const char* what) {
+        unsigned char b[8];
+        raw(b, 8, what);
+        uint64_t v = 0;
+        for (int i = 0; i < 8; ++i) v |= uint64_t(b[i]) << (8 * i);
+        return v;
+    }
+    uint32_t u32(const char* what) {
+        unsigned char b[4];
+        raw(b, 4, what);
+        uint32_t v = 0;
+        for (int i = 0; i < 4; ++i) v |= uint32_t(b[i]) << (8 * i);
+        return v;
+    }
+    int32_t i32(const char* what) { return int32_t(u32(what)); }
+    float f32(const char* what) {
+        const uint32_t bits = u32(what);
+        float v;
+        std::memcpy(&v, &bits, 4);
+        return v;
+    }
+    std::string str(const char* what) {
+        const uint64_t n = u64(what);
+        if (n > kMaxString || n > size_ - pos_) fail(std::string("bad length of ") + what);
+        std::string s(n, '\0');
+        raw(s.data(), n, what);
+        return s;
+    }
+    void i64s(std::vector<int64_t>& v) {
+        if (uint64_t(v.size()) * 8 > size_ - pos_) fail("truncated (reading the sums)");
+        unsigned char buf[8 * 4096];
+        size_t done = 0;
+        while (done < v.size()) {
+            const size_t n = std::min(v.size() - done, sizeof buf / 8);
+            raw(buf, n * 8, "the sums");
+            for (size_t k = 0; k < n; ++k) {
+                uint64_t u = 0;
+                for (int i = 0; i < 8; ++i) u |= uint64_t(buf[8 * k + i]) << (8 * i);
+                v[done + k] = int64_t(u);
+            }
+            done += n;
+        }
+    }
+    uint64_t hash() const { return hash_.h; }
+    uint64_t remaining() const { return size_ - pos_; }
+
+  private:
+    std::string path_;
+    std::ifstream in_;
+    uint64_t size_ = 0, pos_ = 0;
+    Fnv1a hash_;
+};
+
+std::string range_text(uint64_t a, uint64_t b) {
+    return std::to_string(a) + ":" + std::to_string(b);
+}
+
+}  // namespace
+
+void write_partial(const std::string& path, const Film& film, const PartialInfo& info) {
+    const std::string tmp = path + ".tmp";
+    const FilmLayout& l = film.layout();
+    const IntRect& r = film.region();
+    {
+        Writer w(tmp);
+        if (!w.ok()) throw std::runtime_error("cannot write partial file '" + path + "'");
+        w.raw(kMagic, 8);
+        w.u32(kPartialVersion);
+        w.u32(l.mode == FilmLayout::Mode::kSpectral ? 0 : 1);
+        w.i32(l.bands);
+        w.f32(l.lambda_min);
+        w.f32(l.lambda_max);
+        w.str(l.preset);
+        w.i32(film.width());
+        w.i32(film.height());
+        for (int v : {r.x0, r.y0, r.x1, r.y1}) w.i32(v);
+        w.i32(film.accum().channels());
+        w.u64(film.accum().overflows());
+        w.str(info.scene_hash);
+        w.u64(info.seed);
+        w.str(info.filter);
+        w.str(info.integrator);
+        w.u64(info.sample_begin);
+        w.u64(info.sample_end);
+        w.u64(info.spp);
+        w.u64(film.metadata().size());
+        for (const auto& [k, v] : film.metadata()) {
+            w.str(k);
+            w.str(v);
+        }
+        w.str(info.extra);
+        w.u64(film.accum().data().size());
+        w.i64s(film.accum().data());
+        w.u64(w.hash());
+        w.close();
+        if (!w.ok()) {
+            std::error_code ec;
+            std::filesystem::remove(tmp, ec);
+            throw std::runtime_error("cannot write partial file '" + path + "': write failed");
+        }
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error("cannot write partial file '" + path + "': rename failed");
+    }
+}
+
+PartialFile read_partial(const std::string& path) {
+    Reader rd(path);
+    char magic[8];
+    rd.raw(magic, 8, "the magic");
+    if (std::memcmp(magic, kMagic, 8) != 0) rd.fail("not a Tessera partial file (bad magic)");
+    const uint32_t version = rd.u32("the version");
+    if (version != kPartialVersion)
+        rd.fail("unsupported version " + std::to_string(version) + " (expected " +
+                std::to_string(kPartialVersion) + ")");
+
+    const uint32_t mode = rd.u32("the layout");
+    const int32_t bands = rd.i32("the layout");
+    const float lmin = rd.f32("the layout"), lmax = rd.f32("the layout");
+    const std::string preset = rd.str("the preset");
+    FilmLayout layout;
+    try {
+        if (mode == 0) {
+            layout = FilmLayout::custom(bands, lmin, lmax);
+            layout.preset = preset;
+        } else if (mode == 1) {
+            layout = FilmLayout::aov();
+        } else {
+            rd.fail("bad layout mode " + std::to_string(mode));
+        }
+    } catch (const std::invalid_argument& e) {
+        rd.fail(std::string("bad layout: ") + e.what());
+    }
+
+    const int32_t width = rd.i32("the size"), height = rd.i32("the size");
+    if (width <= 0 || height <= 0 || width > kMaxSide || height > kMaxSide)
+        rd.fail("bad image size " + std::to_string(width) + "x" + std::to_string(height));
+    IntRect region;
+    region.x0 = rd.i32("the region");
+    region.y0 = rd.i32("the region");
+    region.x1 = rd.i32("the region");
+    region.y1 = rd.i32("the region");
+    if (region.empty() || region.intersect({0, 0, width, height}) != region)
+        rd.fail("region is empty or outside the image");
+    const int32_t channels = rd.i32("the channel count");
+    if (channels != layout.channels())
+        rd.fail("channel count " + std::to_string(channels) + " does not match the layout (" +
+                std::to_string(layout.channels()) + ")");
+    const uint64_t overflows = rd.u64("the overflow count");
+
+    PartialInfo info;
+    info.scene_hash = rd.str("the scene hash");
+    info.seed = rd.u64("the seed");
+    info.filter = rd.str("the filter");
+    info.integrator = rd.str("the integrator");
+    info.sample_begin = rd.u64("the sample range");
+    info.sample_end = rd.u64("the sample range");
+    info.spp = rd.u64("spp");
+
+    PartialFile pf{info, Film(layout, width, height, region)};
+    const uint64_t n_meta = rd.u64("the metadata count");
+    if (n_meta > rd.remaining() / 16) rd.fail("bad metadata count");
+    for (uint64_t i = 0; i < n_meta; ++i) {
+        std::string k = rd.str("a metadata key");
+        pf.film.metadata()[k] = rd.str("a metadata value");
+    }
+    pf.info.extra = rd.str("the extra blob");
+
+    const uint64_t n = rd.u64("the sum count");
+    if (n != pf.film.accum().data().size())
+        rd.fail("sum count " + std::to_string(n) + " does not match region × channels (" +
+                std::to_string(pf.film.accum().data().size()) + ")");
+    rd.i64s(pf.film.accum().data());
+    pf.film.accum().add_overflows(overflows);
+    const uint64_t expect = rd.hash();
+    const uint64_t stored = rd.u64("the checksum");
+    if (stored != expect) rd.fail("checksum mismatch (file corrupted)");
+    if (rd.remaining() != 0) rd.fail("trailing bytes after the checksum");
+    return pf;
+}
+
+PartialFile merge_partial_files(const std::vector<PartialFile>& parts) {
+    if (parts.empty()) throw std::runtime_error("merge: no partial files given");
+    const PartialFile& a = parts.front();
+    const FilmLayout& la = a.film.layout();
+    for (size_t i = 1; i < parts.size(); ++i) {
+        const PartialFile& b = parts[i];
+        const FilmLayout& lb = b.film.layout();
+        auto bad = [i](const std::string& what, const std::string& va, const std::string& vb) {
+            throw std::runtime_error("merge: partial " + std::to_string(i) + " has a different " +
+                                     what + " (" + vb + ") than partial 0 (" + va + ")");
+        };
+        if (la.mode != lb.mode || la.bands != lb.bands || la.lambda_min != lb.lambda_min ||
+            la.lambda_max != lb.lambda_max || la.preset != lb.preset)
+            bad("spectral layout", la.preset + "/" + std::to_string(la.bands),
+                lb.preset + "/" + std::to_string(lb.bands));
+        if (a.film.width() != b.film.width() || a.film.height() != b.film.height())
+            bad("image size",
+                std::to_string(a.film.width()) + "x" + std::to_string(a.film.height()),
+                std::to_string(b.film.width()) + "x" + std::to_string(b.film.height()));
+        const IntRect& ra = a.film.region();
+        const IntRect& rb = b.film.region();
+        if (ra != rb)
+            bad("region", range_text(ra.x0, ra.x1) + "," + range_text(ra.y0, ra.y1),
+                range_text(rb.x0, rb.x1) + "," + range_text(rb.y0, rb.y1));
+        if (a.info.scene_hash != b.info.scene_hash)
+            bad("scene hash", a.info.scene_hash, b.info.scene_hash);
+        if (a.info.seed != b.info.seed)
+            bad("seed", std::to_string(a.info.seed), std::to_string(b.info.seed));
+        if (a.info.filter != b.info.filter) bad("filter", a.info.filter, b.info.filter);
+        if (a.info.integrator != b.info.integrator)
+            bad("integrator", a.info.integrator, b.info.integrator);
+    }
+
+    std::vector<std::pair<uint64_t, uint64_t>> ranges;
+    for (const PartialFile& p : parts) ranges.emplace_back(p.info.sample_begin, p.info.sample_end);
+    std::sort(ranges.begin(), ranges.end());
+    std::string listed;
+    for (const auto& [b, e] : ranges) listed += (listed.empty() ? "" : ",") + range_text(b, e);
+    bool contiguous = true;
+    for (size_t i = 1; i < ranges.size(); ++i) {
+        if (ranges[i].first < ranges[i - 1].second)
+            throw std::runtime_error("merge: sample ranges overlap: [" +
+                                     range_text(ranges[i - 1].first, ranges[i - 1].second) +
+                                     ") and [" + range_text(ranges[i].first, ranges[i].second) +
+                                     ") (all: " + listed + ")");
+        if (ranges[i].first != ranges[i - 1].second) contiguous = false;
+    }
+
+    PartialFile out{a.info, Film(la, a.film.width(), a.film.height(), a.film.region())};
+    out.film.metadata() = a.film.metadata();
+    out.info.extra.clear();
+    out.info.spp = 0;
+    for (const PartialFile& p : parts) {
+        p.film.accum().merge_into(out.film.accum());
+        out.info.spp += p.info.spp;
+    }
+    out.info.sample_begin = ranges.front().first;
+    out.info.sample_end = 0;
+    for (const auto& r : ranges) out.info.sample_end = std::max(out.info.sample_end, r.second);
+
+    auto& m = out.film.metadata();
+    m["sample_ranges"] = listed;
+    m["sample_ranges_contiguous"] = contiguous ? "true" : "false";
+    m["spp"] = std::to_string(out.info.spp);
+    m["seed"] = std::to_string(out.info.seed);
+    m["scene_hash"] = out.info.scene_hash;
+    m["filter"] = out.info.filter;
+    m["integrator"] = out.info.integrator;
+    m["merged_partials"] = std::to_string(parts.size());
+    return out;
+}
+
+Film merge_partials(const std::vector<PartialFile>& parts) {
+    return merge_partial_files(parts).film;
+}
+
+}  // namespace tessera

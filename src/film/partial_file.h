@@ -1,0 +1,62 @@
+// Partial renders and checkpoints: the film's exact fixed-point sums in a binary file, and the
+// exact merge of partials that rendered disjoint sample ranges of the same picture.
+//
+// File format (all integers little-endian; str = u64 byte count + bytes):
+//   "TSRPART1"  u32 version (1)
+//   layout:     u32 mode (0 spectral, 1 aov)  i32 bands  f32 lambda_min  f32 lambda_max  str preset
+//   image:      i32 width  i32 height  i32 region x0 y0 x1 y1  i32 channels  u64 overflows
+//   info:       str scene_hash  u64 seed  str filter  str integrator  u64 sample_begin
+//               u64 sample_end  u64 spp
+//   metadata:   u64 n, then n × (str key, str value)     (Film::metadata())
+//   extra:      str                                      (opaque, e.g. the sampler's counts)
+//   sums:       u64 n = region w·h·channels, then n × i64 (AccumBuffer::data(), row-major)
+//   checksum:   u64 FNV-1a of every byte before it
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "film/film.h"
+
+namespace tessera {
+
+struct PartialInfo {
+    std::string scene_hash;
+    uint64_t seed = 0;
+    std::string filter;      ///< filter name and radius, e.g. "gaussian:1.5" (compared verbatim)
+    std::string integrator;  ///< compared verbatim
+    uint64_t sample_begin = 0, sample_end = 0;  ///< sample indices [begin, end) rendered
+    uint64_t spp = 0;                           ///< samples per pixel contained
+    std::string extra;                          ///< opaque blob, carried unchanged
+};
+
+struct PartialFile {
+    PartialInfo info;
+    Film film;  ///< sums, overflow count and metadata as written
+};
+
+inline constexpr uint32_t kPartialVersion = 1;
+
+/// Writes film's exact state and info to path (via path + ".tmp" and a rename). Throws
+/// std::runtime_error naming the path.
+void write_partial(const std::string& path, const Film& film, const PartialInfo& info);
+
+/// Reads a partial file, validating magic, version, layout, sizes, length and checksum. Throws
+/// std::runtime_error naming the path and what is wrong.
+PartialFile read_partial(const std::string& path);
+
+/// Exact merge: sums added as int64 (saturating, overflows counted), overflow counts added.
+/// Requires at least one partial, identical layout, size, region, scene hash, seed, filter and
+/// integrator, and pairwise disjoint sample ranges; throws std::runtime_error describing the
+/// mismatch otherwise. The result's info: fields of the first partial, spp summed, extra empty;
+/// sample range = the union if the ranges are contiguous, else [min begin, max end).
+/// Film metadata: that of the first partial, plus "sample_ranges" ("A:B,C:D" sorted),
+/// "sample_ranges_contiguous" ("true"/"false"), "spp", "seed", "scene_hash", "filter",
+/// "integrator" and "merged_partials" (count).
+PartialFile merge_partial_files(const std::vector<PartialFile>& parts);
+
+/// merge_partial_files(parts).film.
+Film merge_partials(const std::vector<PartialFile>& parts);
+
+}  // namespace tessera

@@ -1,0 +1,47 @@
+// Shape interfaces: what lights need (area, sampling with pdfs) and what analytic shapes add
+// for ray casting through Embree user geometry. All shapes live in world space and are immutable.
+#pragma once
+
+#include "core/math.h"
+
+namespace tessera {
+
+/// A point on a surface as the integrators see it.
+struct SurfacePoint {
+    Vec3f p;   ///< world position
+    Vec3f ng;  ///< unit geometric normal, on the shape's outside (orientation rules: see shapes)
+    Vec3f ns;  ///< unit shading normal, same hemisphere as ng
+    Vec2f uv;  ///< surface parameterisation
+};
+
+struct ShapeSample {
+    SurfacePoint sp;
+    float pdf = 0;  ///< density of sp.p: per unit area (sample_area) or per steradian (sample_solid_angle)
+};
+
+class Shape {
+public:
+    virtual ~Shape() = default;
+    /// Surface area in world units².
+    virtual float area() const = 0;
+    /// Uniform point on the surface; pdf = 1/area (area measure).
+    virtual ShapeSample sample_area(float u0, float u1) const = 0;
+    /// A point that `ref` sees, pdf in solid angle at ref. Default: area sampling converted with
+    /// dist²/|cos θ_light|. Returns false when the sample has zero density.
+    virtual bool sample_solid_angle(const Vec3f& ref, float u0, float u1, ShapeSample& out) const;
+    /// Solid-angle density at `ref` of sampling the point `on` (found by a ray from ref).
+    virtual float pdf_solid_angle(const Vec3f& ref, const SurfacePoint& on) const;
+};
+
+/// A shape intersected by our own code (Embree user geometry).
+class AnalyticShape : public Shape {
+public:
+    /// World-space bounds.
+    virtual void bounds(Vec3f& lo, Vec3f& hi) const = 0;
+    /// Nearest hit with t in (tmin, tmax); returns false when none. d need not be normalised.
+    virtual bool intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax, float& t) const = 0;
+    /// Surface data at a hit found by intersect (p = o + t·d).
+    virtual SurfacePoint surface_at(const Vec3f& o, const Vec3f& d, float t) const = 0;
+};
+
+}  // namespace tessera

@@ -1,0 +1,47 @@
+// Triangle meshes in world space (transformed at load) and single triangles as Shapes for
+// area lights (pbrt-v4 makes one area light per triangle).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/transform.h"
+#include "geometry/shape.h"
+
+namespace tessera {
+
+struct TriangleMesh {
+    std::vector<Vec3f> p;           ///< world-space positions
+    std::vector<Vec3f> n;           ///< optional per-vertex shading normals (world, unit)
+    std::vector<Vec2f> uv;          ///< optional per-vertex uv
+    std::vector<uint32_t> indices;  ///< 3 per triangle
+    /// Geometric normals are cross(p1−p0, p2−p0) (pbrt-v4), negated when true
+    /// (ReverseOrientation xor a handedness-swapping transform). With shading normals present,
+    /// pbrt-v4 instead aligns ng with the interpolated normal; so do we.
+    bool flip_normals = false;
+
+    size_t triangle_count() const { return indices.size() / 3; }
+    /// Surface data at barycentrics (b1, b2) of triangle `tri` (Embree's u, v).
+    SurfacePoint surface_at(uint32_t tri, float b1, float b2) const;
+    float triangle_area(uint32_t tri) const;
+};
+
+/// Builds a world-space mesh from object-space data (validates indices; throws
+/// std::invalid_argument with a message naming the problem).
+TriangleMesh make_triangle_mesh(const Transform& object_to_world, bool reverse_orientation,
+                                const std::vector<Vec3f>& p, const std::vector<int>& indices,
+                                const std::vector<Vec3f>& n, const std::vector<Vec2f>& uv);
+
+class TriangleShape final : public Shape {
+public:
+    TriangleShape(const TriangleMesh* mesh, uint32_t tri) : mesh_(mesh), tri_(tri) {}
+    float area() const override { return mesh_->triangle_area(tri_); }
+    /// Uniform in area (square-root parameterisation); pdf = 1/area.
+    ShapeSample sample_area(float u0, float u1) const override;
+
+private:
+    const TriangleMesh* mesh_;
+    uint32_t tri_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,86 @@
+// The immutable render scene: Embree acceleration structure, shapes, materials, lights, camera.
+// Built once by scene/scene_builder; integrators query it from many threads.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry/camera.h"
+#include "geometry/embree_scene.h"
+#include "geometry/triangle_mesh.h"
+#include "lights/light.h"
+#include "lights/light_sampler.h"
+#include "materials/material.h"
+
+namespace tessera {
+
+/// A ray's closest surface hit with everything shading needs.
+struct SurfaceHit {
+    SurfacePoint sp;
+    float t = 0;
+    const Material* material = nullptr;
+    const DiffuseAreaLight* light = nullptr;  ///< emitter at this point, if any
+    uint32_t geom_id = 0, prim_id = 0;
+    const std::string* shape_name = nullptr;  ///< for debug output
+};
+
+class Scene {
+public:
+    Scene() = default;
+    Scene(const Scene&) = delete;
+
+    /// Closest hit; false when the ray escapes. Thread-safe.
+    bool intersect(const Ray& ray, SurfaceHit& hit) const;
+    /// True when nothing blocks the open segment between a and b. Thread-safe.
+    bool unoccluded(const Vec3f& a, const Vec3f& ng_a, const Vec3f& b) const;
+
+    // --- construction (single-threaded, before commit) ---
+    /// Adds a mesh; per-triangle area lights are created when `emission` is set.
+    /// `emission_for_triangle`, when given, supplies each triangle's own emission instead
+    /// (pbrt-v4's `power` normalises every triangle of an emissive mesh separately).
+    void add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr emission,
+                  bool two_sided, const std::string& name,
+                  const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle = {});
+    void add_shape(std::unique_ptr<AnalyticShape> shape, const Material* material,
+                   SpectrumPtr emission, bool two_sided, const std::string& name);
+    const Material* add_material(MaterialPtr m);
+    void add_light(LightPtr light);
+    void add_infinite_light(std::shared_ptr<const InfiniteLight> light);
+    void set_camera(const CameraParams& params);
+    /// Builds the BVH and the light sampler.
+    void commit();
+
+    const PerspectiveCamera& camera() const { return *camera_; }
+    const PowerLightSampler& light_sampler() const { return *light_sampler_; }
+    const std::vector<std::shared_ptr<const InfiniteLight>>& infinite_lights() const {
+        return infinite_;
+    }
+    const std::vector<const Light*>& all_lights() const { return all_lights_; }
+    size_t light_count() const { return all_lights_.size(); }
+    size_t triangle_count() const { return triangles_; }
+
+private:
+    struct Geometry {
+        const TriangleMesh* mesh = nullptr;
+        const AnalyticShape* shape = nullptr;
+        const Material* material = nullptr;
+        std::vector<const DiffuseAreaLight*> lights;  ///< per triangle, or [0] for the shape
+        std::string name;
+    };
+    EmbreeScene accel_;
+    std::vector<std::unique_ptr<TriangleMesh>> meshes_;
+    std::vector<std::unique_ptr<AnalyticShape>> shapes_;
+    std::vector<std::unique_ptr<Shape>> light_shapes_;
+    std::vector<MaterialPtr> materials_;
+    std::vector<LightPtr> lights_;
+    std::vector<const Light*> all_lights_;
+    std::vector<std::shared_ptr<const InfiniteLight>> infinite_;
+    std::vector<Geometry> geometries_;  ///< indexed by Embree geom id
+    std::unique_ptr<PerspectiveCamera> camera_;
+    std::unique_ptr<PowerLightSampler> light_sampler_;
+    size_t triangles_ = 0;
+};
+
+}  // namespace tessera

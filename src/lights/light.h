@@ -1,0 +1,102 @@
+// Light interface and the lights of the foundation: point and diffuse area lights. Radiometric
+// values follow pbrt-v4: emission spectra are normalised to unit luminance (Σȳ·S) before
+// `scale`/`power` apply (see shared/PBRT_SEMANTICS.md § a). Immutable and thread-safe.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "geometry/shape.h"
+#include "spectral/spectrum.h"
+
+namespace tessera {
+
+struct LightSample {
+    SampledSpectrum L;  ///< incident radiance along -wi at ref (delta lights: I/d², W·m⁻²·nm⁻¹)
+    Vec3f wi;           ///< unit direction from ref towards the light
+    Vec3f p_light;      ///< point on the light (for the shadow ray)
+    float pdf = 0;      ///< solid-angle pdf at ref; 1 for delta lights
+    bool delta = false;
+};
+
+class Light {
+public:
+    virtual ~Light() = default;
+    /// Samples incident light at ref. Returns false when the sample carries nothing.
+    virtual bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
+                           LightSample& out) const = 0;
+    /// Solid-angle pdf at ref of sample_li producing the point `on` (0 for delta lights).
+    virtual float pdf_li(const Vec3f&, const SurfacePoint&) const { return 0; }
+    virtual bool is_delta() const = 0;
+    /// Relative emitted power, used to choose lights proportionally (any common units).
+    virtual float power() const = 0;
+    virtual std::string name() const = 0;
+};
+using LightPtr = std::shared_ptr<const Light>;
+
+/// Isotropic point light: I(λ) = scale·S(λ)/Σȳ·S (power Φ: scale ·= Φ/4π, applied by the builder).
+class PointLight final : public Light {
+public:
+    /// intensity: the final I(λ) in W·sr⁻¹·nm⁻¹ (already normalised and scaled).
+    PointLight(const Vec3f& position, SpectrumPtr intensity);
+    bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
+                   LightSample& out) const override;
+    bool is_delta() const override { return true; }
+    float power() const override;
+    std::string name() const override { return "point"; }
+    const Vec3f& position() const { return p_; }
+
+private:
+    Vec3f p_;
+    SpectrumPtr intensity_;
+};
+
+/// Diffuse area light on one shape (pbrt-v4 makes one per triangle of an emissive mesh).
+/// One-sided (emits on the side of the shape's geometric normal) unless two_sided.
+class DiffuseAreaLight final : public Light {
+public:
+    /// radiance: the final Le(λ) in W·m⁻²·sr⁻¹·nm⁻¹.
+    DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided);
+    /// Emitted radiance at sp towards direction w (unit, pointing away from the light).
+    SampledSpectrum L(const SurfacePoint& sp, const Vec3f& w, const SampledWavelengths& wl) const;
+    bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
+                   LightSample& out) const override;
+    float pdf_li(const Vec3f& ref, const SurfacePoint& on) const override;
+    bool is_delta() const override { return false; }
+    float power() const override;
+    std::string name() const override { return "diffuse area"; }
+
+private:
+    const Shape* shape_;
+    SpectrumPtr radiance_;
+    bool two_sided_;
+};
+
+/// Mean of a spectrum over [kLambdaMin, kLambdaMax] at 1 nm (for power estimates).
+float spectrum_mean(const Spectrum& s);
+
+}  // namespace tessera
+
+namespace tessera {
+
+/// Lights seen by rays that escape the scene (pbrt-v4 "infinite"). The uniform one is never
+/// sampled by NEE in the path integrator (pbrt-v4's allowIncompletePDF), only found by BSDF rays.
+class InfiniteLight {
+public:
+    virtual ~InfiniteLight() = default;
+    /// Radiance arriving along -w (w: unit direction of the escaping ray).
+    virtual SampledSpectrum Le(const Vec3f& w, const SampledWavelengths& wl) const = 0;
+};
+
+class UniformInfiniteLight final : public InfiniteLight {
+public:
+    explicit UniformInfiniteLight(SpectrumPtr radiance) : radiance_(std::move(radiance)) {}
+    SampledSpectrum Le(const Vec3f&, const SampledWavelengths& wl) const override {
+        return radiance_->sample(wl);
+    }
+
+private:
+    SpectrumPtr radiance_;
+};
+
+}  // namespace tessera

@@ -1,0 +1,42 @@
+// The material (BSDF) interface. Directions are world-space unit vectors pointing AWAY from the
+// surface (wo towards the viewer, wi towards the light). f excludes the cosine; pdfs are per
+// unit solid angle. Immutable and thread-safe.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "geometry/shape.h"
+#include "spectral/sampled.h"
+
+namespace tessera {
+
+struct BsdfSample {
+    SampledSpectrum f;     ///< BSDF value for (wo, wi); for specular lobes the delta's weight
+    Vec3f wi;              ///< sampled incident direction (world)
+    float pdf = 0;         ///< solid-angle pdf (for specular lobes: the discrete probability)
+    bool specular = false; ///< delta lobe: no MIS, no NEE at this vertex
+    float eta = 1;         ///< relative IOR crossed (1 for reflection): RR's η² scaling
+};
+
+class Material {
+public:
+    virtual ~Material() = default;
+    /// f(wo, wi), W·sr⁻¹ per W, no cosine. Delta lobes contribute 0 here.
+    virtual SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
+                              const SampledWavelengths& wl) const = 0;
+    /// Solid-angle density with which sample() returns wi (0 for delta lobes).
+    virtual float pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const = 0;
+    /// Samples wi from uc (lobe choice) and (u0, u1). May terminate secondary wavelengths
+    /// (dispersion). Returns false when no direction is produced (the path ends).
+    virtual bool sample(const SurfacePoint& sp, const Vec3f& wo, float uc, float u0, float u1,
+                        SampledWavelengths& wl, BsdfSample& out) const = 0;
+    /// True when every lobe is a delta (NEE is pointless at this vertex).
+    virtual bool is_specular() const { return false; }
+    /// Hemispherical reflectance-like colour for the albedo AOV.
+    virtual SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const = 0;
+    virtual std::string name() const = 0;
+};
+using MaterialPtr = std::shared_ptr<const Material>;
+
+}  // namespace tessera

@@ -1,0 +1,153 @@
+// ImageSampler front end: option checks, tile geometry, control requests and the sampling loop
+// both samplers share. The two strategies live in tiled_sampler.cpp and stochastic_sampler.cpp.
+#include "render/image_sampler.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "render/sampler_detail.h"
+
+namespace tessera {
+
+IntRect sample_pixels_for(const IntRect& region, const IntRect& image, int border) {
+    if (region.empty()) return {};
+    return region.expanded(border).intersect(image);
+}
+
+std::vector<IntRect> make_windows(const IntRect& area, int tile_size) {
+    if (tile_size < 1) throw std::invalid_argument("tile size must be >= 1");
+    std::vector<IntRect> windows;
+    if (area.empty()) return windows;
+    for (int y = area.y0; y < area.y1; y += tile_size) {
+        for (int x = area.x0; x < area.x1; x += tile_size) {
+            windows.push_back({x, y, std::min(x + tile_size, area.x1),
+                               std::min(y + tile_size, area.y1)});
+        }
+    }
+    return windows;
+}
+
+int tile_count(int threads, double multiplier) {
+    const double n = std::ceil(double(threads) * multiplier - 1e-9);
+    return n < 1 ? 1 : int(n);
+}
+
+void ImageSampler::request(TaskType type, std::string payload) {
+    Task t;
+    t.type = type;
+    t.tile = -1;
+    t.payload = std::move(payload);
+    // Control requests jump the queue of finished tiles: a stop should not wait for them.
+    merge_queue_.prepend(std::move(t));
+}
+
+namespace {
+
+void check_options(const SamplerOptions& o, const Splatter& splatter, const Film& film) {
+    if (o.threads < 1) {
+        throw std::invalid_argument("sampler option threads must be >= 1, got " +
+                                    std::to_string(o.threads));
+    }
+    if (o.kind == SamplerOptions::Kind::kTiled) {
+        if (o.tile_size < 1) {
+            throw std::invalid_argument("sampler option tile_size must be >= 1, got " +
+                                        std::to_string(o.tile_size));
+        }
+        if (!(o.tile_multiplier > 0) || !std::isfinite(o.tile_multiplier)) {
+            throw std::invalid_argument("sampler option tile_multiplier must be > 0, got " +
+                                        std::to_string(o.tile_multiplier));
+        }
+    }
+    if (!o.unlimited && o.sample_end < o.sample_begin) {
+        throw std::invalid_argument("sampler sample range is empty the wrong way round: [" +
+                                    std::to_string(o.sample_begin) + ", " +
+                                    std::to_string(o.sample_end) + ")");
+    }
+    if (splatter.layout().channels() != film.layout().channels()) {
+        throw std::invalid_argument("splatter and film channel layouts differ");
+    }
+}
+
+class RunningGuard {
+public:
+    explicit RunningGuard(std::atomic<bool>& flag) : flag_(flag) {
+        if (flag_.exchange(true)) throw std::logic_error("ImageSampler::run is already active");
+    }
+    ~RunningGuard() { flag_.store(false); }
+    RunningGuard(const RunningGuard&) = delete;
+    RunningGuard& operator=(const RunningGuard&) = delete;
+
+private:
+    std::atomic<bool>& flag_;
+};
+
+}  // namespace
+
+SamplerStats ImageSampler::run(const SampleSource& source, const Splatter& splatter, Film& film,
+                               const SamplerOptions& options, const SamplerHooks& hooks) {
+    RunningGuard guard(running_);
+    check_options(options, splatter, film);
+    const auto t0 = std::chrono::steady_clock::now();
+    const uint64_t overflows_before = film.accum().overflows();
+    SamplerStats stats = options.kind == SamplerOptions::Kind::kTiled
+                             ? run_tiled(source, splatter, film, options, hooks)
+                             : run_stochastic(source, splatter, film, options, hooks);
+    stats.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats.samples_per_second = stats.wall_seconds > 0 ? stats.samples / stats.wall_seconds : 0;
+    stats.overflows = film.accum().overflows() - overflows_before;
+    stats.threads = options.threads;
+    stats.border = splatter.border();
+    return stats;
+}
+
+namespace detail {
+
+namespace {
+
+bool finite_sample(const FilmSample& fs) {
+    return std::isfinite(fs.px) && std::isfinite(fs.py) && !fs.L.has_non_finite() &&
+           std::isfinite(fs.aov.x) && std::isfinite(fs.aov.y) && std::isfinite(fs.aov.z);
+}
+
+}  // namespace
+
+void render_block(const SampleSource& source, const Splatter& splatter, const IntRect& pixels,
+                  uint64_t first, uint64_t count, AccumBuffer& out, DropTracker& drops) {
+    // Pixel-major order keeps one pixel's splats in cache; the sums do not depend on order.
+    for (int y = pixels.y0; y < pixels.y1; ++y) {
+        for (int x = pixels.x0; x < pixels.x1; ++x) {
+            for (uint64_t k = 0; k < count; ++k) {
+                const uint64_t s = first + k;
+                FilmSample fs;  // fresh, so a source that skips a field leaks nothing
+                source.evaluate(x, y, s, fs);
+                if (!finite_sample(fs)) {
+                    drops.note(x, y, s);
+                    continue;
+                }
+                splatter.splat(fs, out);
+            }
+        }
+    }
+}
+
+bool StopState::note(const Task& t) {
+    if (t.type == TaskType::kWriteExit) {
+        if (!write_exit) exit_payload = t.payload;
+        write_exit = true;
+        stop = true;
+        return true;
+    }
+    if (t.type == TaskType::kPoison) {
+        stop = true;
+        return true;
+    }
+    return false;
+}
+
+}  // namespace detail
+
+}  // namespace tessera

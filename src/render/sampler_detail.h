@@ -1,0 +1,36 @@
+// Internals shared by the two image samplers (not part of the render/ interface): the inner
+// sampling loop and control-request bookkeeping.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "film/accum_buffer.h"
+#include "film/splatter.h"
+#include "render/sample_source.h"
+#include "render/sampler_stats.h"
+#include "render/task.h"
+
+namespace tessera::detail {
+
+/// Evaluates samples [first, first + count) of every pixel of `pixels` and splats each finite
+/// one into `out`; non-finite ones (position, L or aov) go to `drops`. Pure apart from `out`
+/// and `drops`; one thread per buffer.
+void render_block(const SampleSource& source, const Splatter& splatter, const IntRect& pixels,
+                  uint64_t first, uint64_t count, AccumBuffer& out, DropTracker& drops);
+
+/// Number of pixels of r (0 when empty).
+inline uint64_t area(const IntRect& r) {
+    return r.empty() ? 0 : uint64_t(r.width()) * uint64_t(r.height());
+}
+
+/// Stop state collected from control requests.
+struct StopState {
+    bool stop = false;        ///< kWriteExit or kPoison seen
+    bool write_exit = false;  ///< kWriteExit seen (first payload kept)
+    std::string exit_payload;
+    /// Records a stop request; returns false for tasks that are not stop requests.
+    bool note(const Task& t);
+};
+
+}  // namespace tessera::detail

@@ -1,0 +1,218 @@
+// The tiled sampler (thesis 1.3, 2.4.3): render threads pop tasks, fill a private tile (window +
+// splatter border) and hand it to the merge thread, which folds it into the film, serves control
+// requests and hands the tile its next window from the adaptive batch schedule.
+#include <chrono>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "render/batch_schedule.h"
+#include "render/image_sampler.h"
+#include "render/render_queue.h"
+#include "render/sampler_detail.h"
+
+namespace tessera {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A tile and what its last render task found; owned by one render thread from pop to push,
+/// then by the merge thread until it issues the tile's next task (the queues order the hand-offs).
+/// Fixed-point overflows counted in `buf` travel into the film with merge_into().
+struct Tile {
+    AccumBuffer buf;
+    DropTracker drops;
+};
+
+struct FirstError {
+    std::mutex mutex;
+    std::exception_ptr error;
+    void set(std::exception_ptr e) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = e;
+    }
+};
+
+void render_thread(const SampleSource& source, const Splatter& splatter, RenderQueue& render_q,
+                   MergeQueue& merge_q, std::vector<Tile>& tiles, int channels,
+                   uint64_t sample_begin, FirstError& first_error) {
+    const int border = splatter.border();
+    for (;;) {
+        Task task = render_q.pop();
+        if (task.type == TaskType::kPoison) return;
+        Tile& tile = tiles[size_t(task.tile)];
+        try {
+            tile.buf.reset(task.window.expanded(border), channels);  // also zeroes overflows
+            tile.drops = {};
+            detail::render_block(source, splatter, task.window, sample_begin + task.scheduled,
+                                 task.batch, tile.buf, tile.drops);
+            task.type = TaskType::kMerge;
+        } catch (...) {
+            // A poison with a tile index tells the merge thread this task failed.
+            first_error.set(std::current_exception());
+            task.type = TaskType::kPoison;
+        }
+        merge_q.push(std::move(task));
+    }
+}
+
+}  // namespace
+
+SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter& splatter,
+                                     Film& film, const SamplerOptions& opt,
+                                     const SamplerHooks& hooks) {
+    const int border = splatter.border();
+    const int channels = film.layout().channels();
+    const IntRect area =
+        sample_pixels_for(film.region(), film.full().intersect(splatter.image()), border);
+    const std::vector<IntRect> windows = make_windows(area, opt.tile_size);
+    const int tile_n = tile_count(opt.threads, opt.tile_multiplier);
+    const uint64_t total_per_window = opt.unlimited ? 0 : opt.sample_end - opt.sample_begin;
+    const uint64_t samples_total = opt.unlimited ? 0 : detail::area(area) * total_per_window;
+
+    SamplerStats stats;
+    stats.sampler = "tiled";
+    stats.tiles = tile_n;
+    stats.tile_size = opt.tile_size;
+    stats.windows = int(windows.size());
+    stats.sample_pixels = area;
+
+    // Allocate every tile at its largest size up front, so memory is fixed from the start and
+    // reset() in the render threads never reallocates.
+    std::vector<Tile> tiles(static_cast<size_t>(tile_n));
+    if (!windows.empty()) {
+        for (Tile& t : tiles) t.buf.reset(windows.front().expanded(border), channels);
+    }
+    for (const Tile& t : tiles) stats.tile_bytes += t.buf.bytes();
+
+    BatchSchedule schedule(int(windows.size()), total_per_window, opt.unlimited);
+    RenderQueue render_q;
+    detail::StopState stop;
+    DropTracker drops;
+    FirstError first_error;
+    uint64_t in_flight = 0;
+    uint64_t samples_done = 0;
+    bool poisoned = false;
+    double busy = 0;
+
+    auto issue = [&](int tile) {
+        if (poisoned) return;
+        const std::optional<BatchItem> item = schedule.next();
+        if (!item) {
+            render_q.push(Task{});  // default Task is the poison pill
+            poisoned = true;
+            return;
+        }
+        Task t;
+        t.type = TaskType::kRender;
+        t.window = windows[size_t(item->window)];
+        t.tile = tile;
+        t.batch = item->batch;
+        t.scheduled = item->scheduled;
+        t.epoch = item->epoch;
+        render_q.push(std::move(t));
+        ++in_flight;
+    };
+    auto serve_request = [&](const Task& t) {
+        if (stop.note(t)) {
+            schedule.stop();
+        } else if (t.type == TaskType::kWriteSnapshot || t.type == TaskType::kWritePreview ||
+                   t.type == TaskType::kTevConnect) {
+            if (hooks.on_write) hooks.on_write(film, t.type, t.payload);
+        }
+    };
+    // Serves what is queued without waiting; `live` says whether tile tasks belong to this run
+    // (leftovers of an earlier, failed run are discarded).
+    auto drain = [&](bool live) {
+        std::deque<Task>& q = merge_queue_.inactive();
+        while (!q.empty()) {
+            Task t = std::move(q.front());
+            q.pop_front();
+            if (t.tile < 0) {
+                serve_request(t);
+                continue;
+            }
+            if (!live) continue;
+            --in_flight;
+            if (t.type == TaskType::kMerge) {
+                Tile& tile = tiles[size_t(t.tile)];
+                tile.buf.merge_into(film.accum());  // carries the tile's overflow count
+                drops.absorb(tile.drops);
+                ++stats.merges;
+                samples_done += detail::area(t.window) * t.batch;
+                // The tile is free now: hand it out before the hooks, which may be slow.
+                issue(t.tile);
+                if (hooks.on_merged) {
+                    hooks.on_merged(film, t.window.expanded(border).intersect(film.region()));
+                }
+                if (hooks.on_progress) hooks.on_progress(samples_done, samples_total);
+            } else {
+                schedule.stop();  // a render task failed; its error is rethrown at the end
+                issue(t.tile);
+            }
+        }
+    };
+
+    // Requests made before run() (e.g. a signal during scene loading) count from the start.
+    merge_queue_.try_swap();
+    drain(false);
+
+    for (int i = 0; i < tile_n; ++i) issue(i);
+    std::vector<std::thread> threads;
+    threads.reserve(size_t(opt.threads));
+    auto shut_down = [&] {
+        if (!poisoned) {
+            render_q.push(Task{});
+            poisoned = true;
+        }
+        for (std::thread& th : threads) th.join();
+        threads.clear();
+    };
+    try {
+        for (int i = 0; i < opt.threads; ++i) {
+            threads.emplace_back(render_thread, std::cref(source), std::cref(splatter),
+                                 std::ref(render_q), std::ref(merge_queue_), std::ref(tiles),
+                                 channels, opt.sample_begin, std::ref(first_error));
+        }
+        while (in_flight > 0) {
+            // Something is bound to arrive: every task in flight comes back exactly once.
+            const size_t n = merge_queue_.swap();
+            const auto busy_start = Clock::now();
+            ++stats.swaps;
+            schedule.note_swap(n);
+            drain(true);
+            busy += std::chrono::duration<double>(Clock::now() - busy_start).count();
+        }
+        shut_down();
+        // Requests that came in during the last tasks see the final film.
+        if (merge_queue_.try_swap() > 0) drain(true);
+    } catch (...) {
+        // A hook threw: stop the render threads before the tiles go out of scope.
+        schedule.stop();
+        render_q.prepend(Task{});
+        poisoned = true;
+        for (std::thread& th : threads) th.join();
+        throw;
+    }
+    if (first_error.error) std::rethrow_exception(first_error.error);
+
+    if (stop.write_exit && hooks.on_write) {
+        hooks.on_write(film, TaskType::kWriteExit, stop.exit_payload);
+    }
+    stats.samples = samples_done;
+    stats.epochs = schedule.epochs();
+    stats.largest_batch = schedule.largest_batch();
+    stats.growth_signals = schedule.growth_signals();
+    stats.merge_busy_seconds = busy;
+    stats.dropped = drops.count;
+    stats.has_first_dropped = drops.has_first;
+    stats.first_dropped = drops.first;
+    stats.stopped_early = stop.stop;
+    return stats;
+}
+
+}  // namespace tessera

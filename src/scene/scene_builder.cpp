@@ -1,0 +1,392 @@
+// Scene building with pbrt-v4 semantics (shared/PBRT_SEMANTICS.md). Each factory below documents
+// the parameters it accepts; that block is the user manual for it.
+#include "scene/scene_builder.h"
+
+#include <cmath>
+#include <set>
+
+#include "geometry/sphere.h"
+#include "materials/diffuse.h"
+#include "spectral/color.h"
+
+namespace tessera {
+
+namespace {
+
+[[noreturn]] void unsupported(const SceneEntity& e, const std::string& directive,
+                              const std::string& supported) {
+    throw SceneError(e.loc, directive + " \"" + e.type + "\" is not supported by Tessera (supported: " +
+                                supported + ")");
+}
+
+/// Parameters pbrt-v4 defines that we recognise but do not implement: an error (or, lenient,
+/// a warning) when present with a non-default value.
+void reject_unimplemented(const SceneEntity& e, const std::string& directive,
+                          const std::vector<std::string>& names, const BuildOptions& o) {
+    for (const auto& n : names) {
+        const Param* p = e.params.find(n);
+        if (!p) continue;
+        p->used = true;
+        const std::string msg = directive + " \"" + e.type + "\": parameter \"" + p->declaration() +
+                                "\" is not implemented by Tessera";
+        if (!o.lenient) throw SceneError(p->loc, msg + " (use --lenient to ignore it)");
+        emit_warning(o.warnings, p->loc, msg + "; ignored (--lenient)");
+    }
+}
+
+const Spectrum& d65_normalised() {
+    static const SpectrumPtr d65 = named_spectrum("stdillum-D65");
+    return *d65;
+}
+
+/// pbrt-v4 light emission: scale · S / Σȳ·S as a 1 nm table read at lround(λ). For an rgb
+/// parameter the normalisation uses only the colour space illuminant (pbrt's
+/// SpectrumToPhotometric of an RGBIlluminantSpectrum).
+SpectrumPtr normalised_emission(const ParamDict& params, const char* name, float scale,
+                                const FileLoc& loc) {
+    SpectrumPtr s = params.get_spectrum(name, SpectrumType::kIlluminant, nullptr);
+    const bool is_rgb = params.type_of(name) == "rgb";
+    if (!s) s = named_spectrum("stdillum-D65");
+    const double photometric = is_rgb ? spectrum_to_photometric(d65_normalised())
+                                      : spectrum_to_photometric(*s);
+    if (!(photometric > 0))
+        throw SceneError(loc, std::string("emission spectrum \"") + name +
+                                  "\" has zero luminance (Σȳ·S = 0), so it cannot be normalised");
+    return std::make_shared<DenselySampledSpectrum>(*s, float(scale / photometric));
+}
+
+class Builder {
+public:
+    Builder(SceneDesc& desc, const BuildOptions& o) : desc_(desc), o_(o) {}
+
+    BuiltScene build() {
+        BuiltScene b;
+        b.scene = std::make_unique<Scene>();
+        scene_ = b.scene.get();
+        settings_ = &b.settings;
+        read_options();
+        default_material_ = scene_->add_material(std::make_shared<DiffuseMaterial>(
+            std::make_shared<ConstantSpectrumTexture>(std::make_shared<ConstantSpectrum>(0.5f))));
+        for (auto& m : desc_.materials) materials_.push_back(make_material(m));
+        for (auto& s : desc_.shapes) add_shape(s, Transform());
+        for (auto& inst : desc_.instances) {
+            // Instances are flattened for now: each instance adds world-space copies.
+            for (auto& s : desc_.objects[size_t(inst.object_index)].shapes)
+                add_shape(s, inst.world_from_instance);
+        }
+        for (auto& l : desc_.lights) add_light(l);
+        report_unused();
+        return b;
+    }
+
+private:
+    void read_options() {
+        RenderSettings& st = *settings_;
+        // --- Film "rgb" | "spectral" ------------------------------------------------------------
+        // integer xresolution (1280), yresolution (720); string filename ("pbrt.exr");
+        // float iso (100); float cropwindow [x0 x1 y0 y1]; string sensor ("cie1931" only);
+        // float whitebalance (0 only); bool savefp16 (accepted; Tessera writes float EXRs);
+        // spectral only: integer nbuckets (16), float lambdamin (360), lambdamax (830).
+        auto& film = desc_.film;
+        if (film.type != "rgb" && film.type != "spectral" && film.type != "gbuffer")
+            unsupported(film, "Film", "rgb, spectral, gbuffer");
+        st.width = film.params.get_int("xresolution", 1280);
+        st.height = film.params.get_int("yresolution", 720);
+        if (st.width <= 0 || st.height <= 0)
+            throw SceneError(film.loc, "Film: resolution must be positive");
+        st.filename = film.params.get_string("filename", "pbrt.exr");
+        const float iso = film.params.get_float("iso", 100);
+        film.params.get_bool("savefp16", true);
+        const std::string sensor = film.params.get_string("sensor", "cie1931");
+        if (sensor != "cie1931")
+            throw SceneError(film.params.find("sensor")->loc,
+                             "Film: parameter \"string sensor\": only \"cie1931\" is supported");
+        if (film.params.get_float("whitebalance", 0) != 0)
+            reject_unimplemented(film, "Film", {"whitebalance"}, o_);
+        const auto crop = film.params.get_floats("cropwindow");
+        if (!crop.empty()) {
+            if (crop.size() != 4)
+                throw SceneError(film.params.find("cropwindow")->loc,
+                                 "Film: parameter \"float cropwindow\" needs 4 values");
+            st.has_crop = true;
+            for (int i = 0; i < 4; ++i) st.crop_window[i] = crop[size_t(i)];
+        }
+        if (film.type == "spectral") {
+            st.spectral_film = true;
+            st.layout = FilmLayout::custom(film.params.get_int("nbuckets", 16),
+                                           film.params.get_float("lambdamin", 360),
+                                           film.params.get_float("lambdamax", 830));
+        }
+        reject_unimplemented(film, "Film", {"maxcomponentvalue", "pixelbounds", "diagonal"}, o_);
+
+        // --- Camera "perspective" ----------------------------------------------------------------
+        // float fov (90) on the shorter image axis; float screenwindow [x0 x1 y0 y1];
+        // float lensradius (0), focaldistance (1e6); float shutteropen (0), shutterclose (1).
+        auto& cam = desc_.camera;
+        if (cam.type != "perspective") unsupported(cam, "Camera", "perspective");
+        const float open = cam.params.get_float("shutteropen", 0);
+        const float close = cam.params.get_float("shutterclose", 1);
+        st.imaging_ratio = (close - open) * iso / 100;
+        reject_unimplemented(cam, "Camera", {"frameaspectratio"}, o_);
+        CameraParams& cp = st.camera;
+        cp.camera_from_world = cam.camera_from_world;
+        cp.fov_degrees = cam.params.get_float("fov", 90);
+        const auto sw = cam.params.get_floats("screenwindow");
+        if (!sw.empty()) {
+            if (sw.size() != 4)
+                throw SceneError(cam.params.find("screenwindow")->loc,
+                                 "Camera: parameter \"float screenwindow\" needs 4 values");
+            cp.has_screen_window = true;
+            for (int i = 0; i < 4; ++i) cp.screen_window[i] = sw[size_t(i)];
+        }
+        cp.lens_radius = cam.params.get_float("lensradius", 0);
+        cp.focal_distance = cam.params.get_float("focaldistance", 1e6f);
+
+        // --- Sampler -----------------------------------------------------------------------------
+        // integer pixelsamples (16; 4 for "independent"); integer seed (overrides --seed as in
+        // pbrt-v4). Every pbrt sampler type is accepted; Tessera always draws its samples from its
+        // counter-based stream (independent uniform numbers), so only the noise pattern differs.
+        auto& smp = desc_.sampler;
+        static const std::set<std::string> samplers = {"independent", "zsobol", "sobol",
+                                                       "paddedsobol", "halton", "pmj02bn",
+                                                       "stratified"};
+        if (!samplers.count(smp.type))
+            unsupported(smp, "Sampler", "independent, zsobol, sobol, paddedsobol, halton, pmj02bn, stratified");
+        st.spp = uint64_t(std::max(1, smp.params.get_int("pixelsamples", smp.type == "independent" ? 4 : 16)));
+        if (smp.params.has("seed")) {
+            st.seed = uint64_t(smp.params.get_int("seed", 0));
+            st.seed_from_file = true;
+        }
+        smp.params.get_bool("jitter", true);
+        smp.params.get_int("xsamples", 4);
+        smp.params.get_int("ysamples", 4);
+        smp.params.get_string("randomization", "");
+
+        // --- Integrator "path" | "volpath" | "direct" ---------------------------------------------
+        // integer maxdepth (5); string lightsampler ("bvh": Tessera samples lights by power,
+        // which has the same expectation); bool regularize (false only).
+        // volpath is rendered by the path integrator: Tessera has no participating media, and
+        // without media the two estimate the same integral.
+        auto& integ = desc_.integrator;
+        if (integ.type != "path" && integ.type != "volpath" && integ.type != "direct")
+            unsupported(integ, "Integrator", "path, volpath, direct");
+        st.integrator.name = integ.type == "direct" ? "direct" : "path";
+        st.integrator.max_depth = integ.params.get_int("maxdepth", 5);
+        integ.params.get_string("lightsampler", "bvh");
+        if (integ.params.get_bool("regularize", false))
+            reject_unimplemented(integ, "Integrator", {"regularize"}, o_);
+
+        // --- PixelFilter box | triangle | gaussian | mitchell -------------------------------------
+        // float xradius, yradius (must be equal; defaults box 0.5, triangle 2, gaussian 1.5,
+        // mitchell 2); gaussian: float sigma (0.5); mitchell: float B, C (1/3 only).
+        auto& flt = desc_.filter;
+        static const std::set<std::string> filters = {"box", "triangle", "gaussian", "mitchell"};
+        if (!filters.count(flt.type)) unsupported(flt, "PixelFilter", "box, triangle, gaussian, mitchell");
+        st.filter = flt.type == "triangle" ? "tent" : flt.type;
+        const float def_r = flt.type == "box" ? 0.5f : (flt.type == "gaussian" ? 1.5f : 2.0f);
+        const float xr = flt.params.get_float("xradius", def_r);
+        const float yr = flt.params.get_float("yradius", def_r);
+        if (xr != yr)
+            throw SceneError(flt.loc, "PixelFilter \"" + flt.type +
+                                          "\": xradius and yradius differ; Tessera's filters are square");
+        st.filter_radius = xr;
+        st.filter_sigma = flt.params.get_float("sigma", 0.5f);
+        if (std::abs(flt.params.get_float("B", 1.0f / 3) - 1.0f / 3) > 1e-6f ||
+            std::abs(flt.params.get_float("C", 1.0f / 3) - 1.0f / 3) > 1e-6f)
+            throw SceneError(flt.loc, "PixelFilter \"mitchell\": only B = C = 1/3 is supported");
+
+        if (desc_.color_space != "srgb")
+            throw SceneError(desc_.color_space_loc,
+                             "ColorSpace \"" + desc_.color_space + "\" is not supported (only \"srgb\")");
+    }
+
+    SpectrumTexturePtr spectrum_texture(const ParamDict& p, const char* name, float def) {
+        if (p.type_of(name) == "texture") {
+            const std::string tex = p.get_texture(name);
+            const auto it = desc_.spectrum_textures.find(tex);
+            if (it == desc_.spectrum_textures.end())
+                p.fail(*p.find(name), "no spectrum texture named \"" + tex + "\"");
+            TextureEntity& t = desc_.textures[size_t(it->second)];
+            if (t.tex_class != "constant")
+                throw SceneError(t.loc, "Texture \"" + t.name + "\": class \"" + t.tex_class +
+                                            "\" is not supported yet (supported: constant)");
+            SpectrumPtr v = t.params.get_spectrum("value", SpectrumType::kAlbedo,
+                                                  std::make_shared<ConstantSpectrum>(1.0f));
+            return std::make_shared<ConstantSpectrumTexture>(v);
+        }
+        SpectrumPtr s = p.get_spectrum(name, SpectrumType::kAlbedo, nullptr);
+        if (!s) s = std::make_shared<ConstantSpectrum>(def);
+        return std::make_shared<ConstantSpectrumTexture>(s);
+    }
+
+    // --- Material "diffuse" ---------------------------------------------------------------------
+    // spectrum|rgb|texture reflectance (0.5). (Other materials: see the scene issue.)
+    const Material* make_material(MaterialEntity& m) {
+        if (m.type == "diffuse") {
+            return scene_->add_material(
+                std::make_shared<DiffuseMaterial>(spectrum_texture(m.params, "reflectance", 0.5f)));
+        }
+        unsupported(m, "Material", "diffuse");
+    }
+
+    const Material* material_for(const ShapeEntity& s) {
+        return s.material_index < 0 ? default_material_ : materials_[size_t(s.material_index)];
+    }
+
+    // --- AreaLightSource "diffuse" --------------------------------------------------------------
+    // spectrum|rgb|blackbody L (colour space illuminant); float scale (1); bool twosided (false);
+    // float power (0 = off: scale ·= Φ / ((twosided ? 2 : 1) · area · π), per shape — and, as in
+    // pbrt-v4, per triangle of a mesh).
+    struct Emission {
+        SpectrumPtr Le;
+        bool two_sided = false;
+        float power = 0;
+        const ParamDict* params = nullptr;
+        float scale = 1;
+        FileLoc loc;
+    };
+    std::optional<Emission> emission(const ShapeEntity& s) {
+        if (!s.area_light) return std::nullopt;
+        const AreaLightEntity& a = *s.area_light;
+        if (a.type != "diffuse") unsupported(a, "AreaLightSource", "diffuse");
+        Emission e;
+        e.two_sided = a.params.get_bool("twosided", false);
+        e.scale = a.params.get_float("scale", 1);
+        e.power = a.params.get_float("power", 0);
+        e.Le = normalised_emission(a.params, "L", e.scale, a.loc);
+        e.params = &a.params;
+        e.loc = a.loc;
+        reject_unimplemented(a, "AreaLightSource", {"filename"}, o_);
+        return e;
+    }
+
+    SpectrumPtr power_scaled(const Emission& e, float area) {
+        if (e.power <= 0) return e.Le;
+        const float k = e.power / ((e.two_sided ? 2 : 1) * area * kPi);
+        return std::make_shared<ScaledSpectrum>(e.Le, k);
+    }
+
+    void add_shape(ShapeEntity& s, const Transform& instance) {
+        const Transform to_world = instance * s.world_from_object;
+        const Material* mat = material_for(s);
+        const auto em = emission(s);
+        const std::string name = s.type + " @" + s.loc.to_string();
+        const bool reverse = s.reverse_orientation;
+        if (s.type == "sphere") {
+            // --- Shape "sphere": float radius (1). zmin, zmax, phimax: not yet (error).
+            const float radius = s.params.get_float("radius", 1);
+            if (!(radius > 0)) p_fail(s, "radius", "radius must be positive");
+            reject_unimplemented(s, "Shape", {"zmin", "zmax", "phimax"}, o_);
+            auto shape = std::make_unique<SphereShape>(to_world, radius,
+                                                       reverse != to_world.swaps_handedness());
+            SpectrumPtr le;
+            if (em) le = power_scaled(*em, shape->area());
+            scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name);
+        } else if (s.type == "trianglemesh") {
+            // --- Shape "trianglemesh": point3 P; integer indices (optional for one triangle);
+            // normal N; point2 uv. (vector3 S, integer faceIndices: accepted, unused.)
+            std::vector<Vec3f> p = s.params.get_point3s("P");
+            std::vector<int> idx = s.params.get_ints("indices");
+            if (p.empty()) throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"point3 P\" is required");
+            if (idx.empty()) {
+                if (p.size() != 3)
+                    throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"integer indices\" is "
+                                            "required unless P has exactly 3 points");
+                idx = {0, 1, 2};
+            }
+            std::vector<Vec3f> n = s.params.get_normals("N");
+            std::vector<Vec2f> uv = s.params.get_point2s("uv");
+            s.params.get_vector3s("S");
+            s.params.get_ints("faceIndices");
+            TriangleMesh mesh;
+            try {
+                mesh = make_triangle_mesh(to_world, reverse, p, idx, n, uv);
+            } catch (const std::invalid_argument& e) {
+                throw SceneError(s.loc, std::string("Shape \"trianglemesh\": ") + e.what());
+            }
+            std::function<SpectrumPtr(uint32_t)> per_tri;
+            if (em && em->power > 0) {
+                const TriangleMesh* mp = nullptr;  // areas are computed from the final mesh
+                (void)mp;
+                std::vector<float> areas;
+                for (uint32_t t = 0; t < mesh.triangle_count(); ++t) areas.push_back(mesh.triangle_area(t));
+                const Emission e = *em;
+                per_tri = [this, e, areas](uint32_t t) { return power_scaled(e, areas[t]); };
+            }
+            scene_->add_mesh(std::move(mesh), mat, em ? em->Le : nullptr, em ? em->two_sided : false,
+                             name, per_tri);
+        } else {
+            unsupported(s, "Shape", "sphere, trianglemesh");
+        }
+    }
+
+    [[noreturn]] void p_fail(const ShapeEntity& s, const char* name, const std::string& msg) {
+        const Param* p = s.params.find(name);
+        if (p) s.params.fail(*p, msg);
+        throw SceneError(s.loc, "Shape \"" + s.type + "\": " + msg);
+    }
+
+    // --- LightSource "point": spectrum|rgb|blackbody I (colour space illuminant); float scale (1);
+    // float power (scale ·= Φ/4π); point3 from (0,0,0).
+    // --- LightSource "infinite" (uniform only for now): spectrum|rgb|blackbody L; float scale;
+    // float illuminance (scale ·= E/π).
+    void add_light(LightEntity& l) {
+        if (l.type == "point") {
+            float scale = l.params.get_float("scale", 1);
+            const float power = l.params.get_float("power", 0);
+            if (power > 0) scale *= power / (4 * kPi);
+            SpectrumPtr I = normalised_emission(l.params, "I", scale, l.loc);
+            const Vec3f from = l.params.get_point3("from", {0, 0, 0});
+            scene_->add_light(std::make_shared<PointLight>(l.world_from_light.point(from), I));
+        } else if (l.type == "infinite") {
+            reject_unimplemented(l, "LightSource", {"filename", "portal"}, o_);
+            float scale = l.params.get_float("scale", 1);
+            const float e = l.params.get_float("illuminance", 0);
+            if (e > 0) scale *= e / kPi;
+            SpectrumPtr L = normalised_emission(l.params, "L", scale, l.loc);
+            scene_->add_infinite_light(std::make_shared<UniformInfiniteLight>(L));
+        } else {
+            unsupported(l, "LightSource", "point, infinite");
+        }
+    }
+
+    void report_unused() {
+        auto report = [&](const ParamDict& p) { p.report_unused(o_.warnings); };
+        report(desc_.camera.params);
+        report(desc_.film.params);
+        report(desc_.sampler.params);
+        report(desc_.integrator.params);
+        report(desc_.filter.params);
+        for (auto& m : desc_.materials) report(m.params);
+        for (auto& s : desc_.shapes) {
+            report(s.params);
+            if (s.area_light) report(s.area_light->params);
+        }
+        for (auto& o : desc_.objects)
+            for (auto& s : o.shapes) report(s.params);
+        for (auto& l : desc_.lights) report(l.params);
+    }
+
+    SceneDesc& desc_;
+    const BuildOptions& o_;
+    Scene* scene_ = nullptr;
+    RenderSettings* settings_ = nullptr;
+    const Material* default_material_ = nullptr;
+    std::vector<const Material*> materials_;
+};
+
+}  // namespace
+
+BuiltScene build_scene(SceneDesc& desc, const BuildOptions& options) {
+    return Builder(desc, options).build();
+}
+
+void finish_scene(BuiltScene& built, int width, int height) {
+    CameraParams cp = built.settings.camera;
+    cp.xres = width;
+    cp.yres = height;
+    built.scene->set_camera(cp);
+    built.scene->commit();
+}
+
+}  // namespace tessera

@@ -1,0 +1,82 @@
+// pbrt-v4 perspective camera conventions: fov on the shorter axis, pixel centres at +0.5,
+// raster y down, world +x on the image right for LookAt along +z with +y up.
+#include <gtest/gtest.h>
+
+#include "geometry/camera.h"
+
+using namespace tessera;
+
+namespace {
+CameraParams look_along_z(int w, int h, float fov) {
+    CameraParams p;
+    p.camera_from_world = Transform::look_at({0, 0, 0}, {0, 0, 1}, {0, 1, 0});
+    p.xres = w;
+    p.yres = h;
+    p.fov_degrees = fov;
+    return p;
+}
+void expect_dir(const Vec3f& got, Vec3d want) {
+    want = normalize(want);
+    EXPECT_NEAR(got.x, want.x, 1e-6);
+    EXPECT_NEAR(got.y, want.y, 1e-6);
+    EXPECT_NEAR(got.z, want.z, 1e-6);
+}
+}  // namespace
+
+TEST(PerspectiveCamera, CentreRayLooksForward) {
+    const PerspectiveCamera cam(look_along_z(200, 100, 90));
+    expect_dir(cam.generate_ray(100, 50).d, {0, 0, 1});
+}
+
+TEST(PerspectiveCamera, CornersLandscapeFovOnShorterAxis) {
+    // 200×100, fov 90: screen x ∈ [−2, 2], y ∈ [−1, 1], tan(45°) = 1.
+    const PerspectiveCamera cam(look_along_z(200, 100, 90));
+    expect_dir(cam.generate_ray(0, 0).d, {-2, 1, 1});     // top left
+    expect_dir(cam.generate_ray(200, 0).d, {2, 1, 1});    // top right
+    expect_dir(cam.generate_ray(0, 100).d, {-2, -1, 1});  // bottom left
+    expect_dir(cam.generate_ray(200, 100).d, {2, -1, 1}); // bottom right
+}
+
+TEST(PerspectiveCamera, CornersPortraitFovOnShorterAxis) {
+    const PerspectiveCamera cam(look_along_z(100, 200, 60));
+    const double t = std::tan(M_PI / 6);
+    expect_dir(cam.generate_ray(0, 0).d, {-t, 2 * t, 1});
+    expect_dir(cam.generate_ray(100, 200).d, {t, -2 * t, 1});
+}
+
+TEST(PerspectiveCamera, PixelCentreAtHalf) {
+    // Pixel (0, 0)'s centre (0.5, 0.5) of a 2×2 image with fov 90 looks at screen (−0.5, 0.5).
+    const PerspectiveCamera cam(look_along_z(2, 2, 90));
+    expect_dir(cam.generate_ray(0.5f, 0.5f).d, {-0.5, 0.5, 1});
+}
+
+TEST(PerspectiveCamera, ScreenWindowOverridesDefault) {
+    CameraParams p = look_along_z(100, 100, 90);
+    p.has_screen_window = true;
+    const float sw[4] = {0, 1, 0, 1};
+    std::copy(sw, sw + 4, p.screen_window);
+    const PerspectiveCamera cam(p);
+    expect_dir(cam.generate_ray(0, 0).d, {0, 1, 1});
+    expect_dir(cam.generate_ray(100, 100).d, {1, 0, 1});
+}
+
+TEST(PerspectiveCamera, MirroredLookAtSwapsImageSides) {
+    // Scale -1 1 1 before LookAt (how the right-handed Cornell data is transcribed): world +x
+    // now appears on the image LEFT.
+    CameraParams p = look_along_z(100, 100, 90);
+    p.camera_from_world = Transform::scale({-1, 1, 1}) * p.camera_from_world;
+    const PerspectiveCamera cam(p);
+    const Vec3f right_edge = cam.generate_ray(100, 50).d;
+    EXPECT_LT(right_edge.x, 0.0f);
+}
+
+TEST(PerspectiveCamera, RayOriginIsEye) {
+    CameraParams p;
+    p.camera_from_world = Transform::look_at({1, 2, 3}, {1, 2, 4}, {0, 1, 0});
+    p.xres = p.yres = 10;
+    const PerspectiveCamera cam(p);
+    const Ray r = cam.generate_ray(5, 5);
+    EXPECT_NEAR(r.o.x, 1, 1e-6);
+    EXPECT_NEAR(r.o.y, 2, 1e-6);
+    EXPECT_NEAR(r.o.z, 3, 1e-6);
+}
