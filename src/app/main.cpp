@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
         ->required();
     merge->add_option("--png", m.png, "Also write a tonemapped sRGB PNG");
 
+    HashCommandOptions h;
+    CLI::App* hash = app.add_subcommand("hash", "Print a hash of an image's pixel data (for tests and CI)");
+    hash->add_option("image", h.image, "Image file (EXR, PNG, ...)")->required();
+    hash->add_option("--window", h.window, "Only pixels [x0,x1) x [y0,y1): x0,y0,x1,y1");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -75,5 +80,6 @@ int main(int argc, char** argv) {
     }
     if (render->parsed()) return run_render_command(r);
     if (merge->parsed()) return run_merge_command(m);
+    if (hash->parsed()) return run_hash_command(h);
     return 2;
 }

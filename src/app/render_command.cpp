@@ -16,7 +16,7 @@
 
 #include <fmt/format.h>
 
-#include "app/render_source.h"
+#include "app/render_job.h"
 #include "film/exr_io.h"
 #include "film/partial_file.h"
 #include "film/png_io.h"
@@ -28,11 +28,6 @@
 namespace tessera {
 
 namespace {
-
-/// A command-line problem: the message names the flag.
-struct FlagError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 std::vector<long long> parse_ints(const std::string& flag, const std::string& text, char sep,
                                   size_t count) {
@@ -75,14 +70,29 @@ std::string scene_hash(const SceneDesc& desc) {
     return fmt::format("{:016x}", h);
 }
 
-/// Blocks SIGINT/SIGTERM in every thread and turns them into a stop request from one watcher.
+void ignore_signal(int) {}
+
+/// Blocks SIGINT/SIGTERM in the calling thread, so every thread created afterwards (Embree's
+/// and TBB's included) inherits the mask and the signals wait for SignalWatcher. A disposition
+/// of SIG_IGN inherited from a non-interactive shell is replaced, since an ignored signal is
+/// discarded even while blocked.
+void block_stop_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    signal(SIGINT, ignore_signal);
+    signal(SIGTERM, ignore_signal);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+/// Turns SIGINT/SIGTERM (blocked by block_stop_signals) into a write-and-exit request.
 class SignalWatcher {
 public:
     explicit SignalWatcher(ImageSampler& sampler) : sampler_(sampler) {
         sigemptyset(&set_);
         sigaddset(&set_, SIGINT);
         sigaddset(&set_, SIGTERM);
-        pthread_sigmask(SIG_BLOCK, &set_, nullptr);
         thread_ = std::thread([this] {
             while (!done_.load()) {
                 timespec ts{0, 100'000'000};
@@ -178,16 +188,24 @@ void print_debug_sample(const RenderSource& source, const Splatter& splatter, in
         }
 }
 
-int render(const RenderCommandOptions& o) {
+}  // namespace
+
+std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
+    auto job = std::make_unique<RenderJob>();
     ParseOptions po;
-    SceneDesc desc = parse_scene_file(o.scene, po);
+    job->desc = parse_scene_file(o.scene, po);
+    SceneDesc& desc = job->desc;
     BuildOptions bo;
     bo.lenient = o.lenient;
-    BuiltScene built = build_scene(desc, bo);
+    job->built = build_scene(desc, bo);
+    BuiltScene& built = job->built;
     RenderSettings& st = built.settings;
 
     // ---- flags override the scene file ----
-    int width = st.width, height = st.height;
+    int& width = job->width;
+    int& height = job->height;
+    width = st.width;
+    height = st.height;
     if (!o.resolution.empty()) {
         const auto v = parse_ints("--resolution", o.resolution, 'x', 2);
         if (v[0] <= 0 || v[1] <= 0 || v[0] > 65536 || v[1] > 65536)
@@ -196,19 +214,21 @@ int render(const RenderCommandOptions& o) {
         width = int(v[0]);
         height = int(v[1]);
     }
-    const uint64_t spp = o.spp.value_or(st.spp);
-    const uint64_t seed = o.seed.value_or(st.seed);
-    const int threads = o.threads.value_or(int(std::max(1u, std::thread::hardware_concurrency())));
-    IntegratorOptions io = st.integrator;
+    const uint64_t spp = job->spp = o.spp.value_or(st.spp);
+    job->seed = o.seed.value_or(st.seed);
+    job->threads = o.threads.value_or(int(std::max(1u, std::thread::hardware_concurrency())));
+    IntegratorOptions& io = job->integrator_options;
+    io = st.integrator;
     if (!o.integrator.empty()) io.name = o.integrator;
     if (o.max_depth) io.max_depth = *o.max_depth;
-    std::unique_ptr<Integrator> integrator;
+    std::unique_ptr<Integrator>& integrator = job->integrator;
     try {
         integrator = make_integrator(io);
     } catch (const std::invalid_argument& e) {
         throw FlagError(std::string("--integrator: ") + e.what());
     }
-    FilmLayout layout = FilmLayout::from_preset("s18v");
+    FilmLayout& layout = job->layout;
+    layout = FilmLayout::from_preset("s18v");
     if (st.spectral_film) layout = st.layout;
     if (!o.spectrum.empty()) {
         try {
@@ -222,10 +242,11 @@ int render(const RenderCommandOptions& o) {
     float radius = st.filter_radius;
     if (!o.filter.empty() && o.filter != desc.filter.type) radius = 0;  // that filter's default
     if (o.filter_radius) radius = *o.filter_radius;
-    std::unique_ptr<Filter> filter = make_filter(filter_name, radius, st.filter_sigma);
+    job->filter = make_filter(filter_name, radius, st.filter_sigma);
 
     // ---- region of the image to produce ----
-    IntRect region{0, 0, width, height};
+    IntRect& region = job->region;
+    region = IntRect{0, 0, width, height};
     if (st.has_crop) {
         const float* c = st.crop_window;  // pbrt: x0 x1 y0 y1 in NDC, pixel bounds by ceil
         region = IntRect{int(std::ceil(width * c[0])), int(std::ceil(height * c[2])),
@@ -245,8 +266,11 @@ int render(const RenderCommandOptions& o) {
         if (!(IntRect{0, 0, width, height}.intersect(region) == region))
             throw FlagError("--pixel: " + o.pixel + " is not inside the image");
     }
-    uint64_t sample_begin = 0, sample_end = spp;
-    const bool partial = !o.sample_range.empty();
+    uint64_t& sample_begin = job->sample_begin;
+    uint64_t& sample_end = job->sample_end;
+    sample_begin = 0;
+    sample_end = spp;
+    const bool partial = job->partial = !o.sample_range.empty();
     if (partial) {
         const auto v = parse_ints("--sample-range", o.sample_range, ':', 2);
         if (v[0] < 0 || v[1] <= v[0])
@@ -254,12 +278,30 @@ int render(const RenderCommandOptions& o) {
         sample_begin = uint64_t(v[0]);
         sample_end = uint64_t(v[1]);
     }
-    const bool unlimited = spp == 0 && !partial;
+    job->unlimited = spp == 0 && !partial;
 
     finish_scene(built, width, height);
-    const Scene& scene = *built.scene;
-    RenderSource source(scene, *integrator, seed, st.imaging_ratio);
-    Splatter splatter(layout, *filter, IntRect{0, 0, width, height});
+    job->source = std::make_unique<RenderSource>(*built.scene, *integrator, job->seed,
+                                                 st.imaging_ratio);
+    job->splatter = std::make_unique<Splatter>(layout, *job->filter, IntRect{0, 0, width, height});
+    job->scene_hash = scene_hash(desc);
+    return job;
+}
+
+namespace {
+
+int render(const RenderCommandOptions& o) {
+    std::unique_ptr<RenderJob> job = make_render_job(o);
+    const RenderSource& source = *job->source;
+    const Splatter& splatter = *job->splatter;
+    const FilmLayout& layout = job->layout;
+    const int width = job->width, height = job->height, threads = job->threads;
+    const uint64_t seed = job->seed, sample_begin = job->sample_begin, sample_end = job->sample_end;
+    const bool partial = job->partial, unlimited = job->unlimited;
+    const Filter* filter = job->filter.get();
+    const Integrator* integrator = job->integrator.get();
+    const IntegratorOptions& io = job->integrator_options;
+    const RenderSettings& st = job->built.settings;
 
     if (!o.debug_sample.empty()) {
         const auto v = parse_ints("--debug-sample", o.debug_sample, ',', 3);
@@ -269,8 +311,8 @@ int render(const RenderCommandOptions& o) {
         return 0;
     }
 
-    Film film(layout, width, height, region);
-    const std::string shash = scene_hash(desc);
+    Film film(layout, width, height, job->region);
+    const std::string& shash = job->scene_hash;
     auto& md = film.metadata();
     md["seed"] = std::to_string(seed);
     md["spp"] = unlimited ? "unlimited" : std::to_string(sample_end - sample_begin);
@@ -369,6 +411,7 @@ int render(const RenderCommandOptions& o) {
 }  // namespace
 
 int run_render_command(const RenderCommandOptions& o) {
+    block_stop_signals();
     try {
         return render(o);
     } catch (const SceneError& e) {
@@ -397,6 +440,34 @@ int run_merge_command(const MergeCommandOptions& o) {
         return 0;
     } catch (const std::exception& e) {
         std::cerr << "tessera merge: error: " << e.what() << "\n";
+        return 2;
+    }
+}
+
+int run_hash_command(const HashCommandOptions& o) {
+    try {
+        const ImageData img = read_image(o.image);
+        IntRect w{img.x0, img.y0, img.x0 + img.width, img.y0 + img.height};
+        if (!o.window.empty()) {
+            const auto v = parse_ints("--window", o.window, ',', 4);
+            const IntRect want{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
+            if (want.empty() || !(w.intersect(want) == want))
+                throw FlagError("--window: " + o.window + " is not inside the data window of " +
+                                o.image);
+            w = want;
+        }
+        uint64_t h = 1469598103934665603ULL;
+        for (const auto& c : img.channels) h = fnv1a(c + '\0', h);
+        for (int y = w.y0; y < w.y1; ++y)
+            for (int x = w.x0; x < w.x1; ++x)
+                for (size_t c = 0; c < img.channels.size(); ++c) {
+                    const float f = img.value(x, y, int(c));
+                    h = fnv1a(std::string(reinterpret_cast<const char*>(&f), sizeof f), h);
+                }
+        std::cout << fmt::format("{:016x}", h) << "\n";
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << "tessera hash: error: " << e.what() << "\n";
         return 2;
     }
 }

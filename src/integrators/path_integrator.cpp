@@ -223,15 +223,16 @@ public:
             const float z = scene.camera().camera_depth(hit.sp.p);
             out.aov = Vec3f{z, z, z};
         } else if (hit.material) {
-            // XYZ of albedo·D65 estimated at the path's wavelengths, normalised so ρ = 1 → Y = 1.
-            const SampledSpectrum a = hit.material->albedo(hit.sp, out.wl);
+            // XYZ of albedo·D65 summed at 1 nm over 360–830 (not estimated at the path's
+            // wavelengths), normalised so ρ = 1 gives Y = 1: a noise-free AOV.
             Vec3d xyz{0, 0, 0};
             const Spectrum& d65 = cie_d65();
-            for (int i = 0; i < kSpectrumSamples; ++i) {
-                if (out.wl.pdf[i] == 0) continue;
-                const Vec3d cmf = cie_xyz_bar(out.wl.lambda[i]);
-                const double v = a[i] * d65.eval(out.wl.lambda[i]) / (out.wl.pdf[i] * kSpectrumSamples);
-                xyz += cmf * v;
+            SampledWavelengths wl4;
+            for (int l0 = int(kLambdaMin); l0 <= int(kLambdaMax); l0 += kSpectrumSamples) {
+                for (int i = 0; i < kSpectrumSamples; ++i) wl4.lambda[i] = float(l0 + i);
+                const SampledSpectrum a = hit.material->albedo(hit.sp, wl4);
+                for (int i = 0; i < kSpectrumSamples && l0 + i <= int(kLambdaMax); ++i)
+                    xyz += cie_xyz_bar(l0 + i) * (double(a[i]) * d65.eval(float(l0 + i)));
             }
             out.aov = Vec3f(xyz_to_linear_srgb(xyz * (1.0 / d65_y())));
         }

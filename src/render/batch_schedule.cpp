@@ -7,7 +7,8 @@
 namespace tessera {
 
 BatchSchedule::BatchSchedule(int windows, uint64_t total_per_window, bool unlimited)
-    : windows_(std::max(0, windows)), total_(unlimited ? 0 : total_per_window),
+    : windows_(std::max(0, windows)),
+      total_(unlimited ? 0 : total_per_window),
       unlimited_(unlimited) {}
 
 bool BatchSchedule::finished() const {

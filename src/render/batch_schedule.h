@@ -21,7 +21,7 @@ struct BatchItem {
 };
 
 class BatchSchedule {
-public:
+  public:
     /// The merge queue's inactive size after a swap above this sets the growth flag (thesis:
     /// 1 would fire when two threads merely finish together; more misses chances to grow).
     static constexpr size_t kGrowthThreshold = 2;
@@ -59,16 +59,16 @@ public:
     /// Samples per pixel handed out for window w so far.
     uint64_t scheduled(int w) const;
 
-private:
+  private:
     int windows_;
     uint64_t total_;
     bool unlimited_;
     bool stopped_ = false;
     bool grow_ = false;
-    int epoch_ = -1;           // -1: no epoch started yet
-    int next_window_ = 0;      // next window of the current epoch
-    uint64_t epoch_start_ = 0; // samples per pixel every window had before the current epoch
-    uint64_t epoch_batch_ = 0; // the (possibly cut) batch of the current epoch
+    int epoch_ = -1;            // -1: no epoch started yet
+    int next_window_ = 0;       // next window of the current epoch
+    uint64_t epoch_start_ = 0;  // samples per pixel every window had before the current epoch
+    uint64_t epoch_batch_ = 0;  // the (possibly cut) batch of the current epoch
     uint64_t batch_ = 1;
     uint64_t largest_ = 0;
     uint64_t growth_signals_ = 0;

@@ -23,8 +23,8 @@ std::vector<IntRect> make_windows(const IntRect& area, int tile_size) {
     if (area.empty()) return windows;
     for (int y = area.y0; y < area.y1; y += tile_size) {
         for (int x = area.x0; x < area.x1; x += tile_size) {
-            windows.push_back({x, y, std::min(x + tile_size, area.x1),
-                               std::min(y + tile_size, area.y1)});
+            windows.push_back(
+                {x, y, std::min(x + tile_size, area.x1), std::min(y + tile_size, area.y1)});
         }
     }
     return windows;
@@ -72,7 +72,7 @@ void check_options(const SamplerOptions& o, const Splatter& splatter, const Film
 }
 
 class RunningGuard {
-public:
+  public:
     explicit RunningGuard(std::atomic<bool>& flag) : flag_(flag) {
         if (flag_.exchange(true)) throw std::logic_error("ImageSampler::run is already active");
     }
@@ -80,7 +80,7 @@ public:
     RunningGuard(const RunningGuard&) = delete;
     RunningGuard& operator=(const RunningGuard&) = delete;
 
-private:
+  private:
     std::atomic<bool>& flag_;
 };
 

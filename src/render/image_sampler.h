@@ -47,9 +47,11 @@ struct SamplerHooks {
     /// image of a normal run is the caller's to write after run() returns.
     std::function<void(const Film&, TaskType, const std::string& payload)> on_write;
     /// After a tile was merged: `window` is the film pixels it changed (the render window
-    /// grown by the splatter border, clipped to film.region()). Tiled sampler only.
+    /// grown by the splatter border, clipped to film.region()). The stochastic sampler calls
+    /// it once, after merging its per-thread images.
     std::function<void(const Film&, const IntRect& window)> on_merged;
-    /// Pixel samples evaluated and merged so far and the run's total (0 when unlimited).
+    /// Pixel samples done so far (tiled: merged; stochastic: rendered) and the total (0 when
+    /// unlimited).
     std::function<void(uint64_t samples_done, uint64_t samples_total)> on_progress;
 };
 
@@ -63,7 +65,7 @@ std::vector<IntRect> make_windows(const IntRect& area, int tile_size);
 int tile_count(int threads, double multiplier);
 
 class ImageSampler {
-public:
+  public:
     /// Renders options.sample range for every pixel of sample_pixels_for(film.region(),
     /// film.full(), splatter.border()) and adds the exact fixed-point sums into film.accum()
     /// (plus the tiles' overflow counts). Blocks until done or stopped; on return no thread of
@@ -77,19 +79,19 @@ public:
     /// kWriteSnapshot / kWritePreview / kTevConnect → hooks.on_write (tiled: at the next merge
     /// step; stochastic: after its final merge, since its film is only complete then);
     /// kWriteExit → stop scheduling, finish and merge every task already handed out, then
-    /// on_write(kWriteExit); kPoison → the same stop without the write. Requests made while
+    /// on_write(kWriteExit); kPoison → the same stop without the write. (Stochastic: each
+    /// thread stops after its current one-sample pass over the image.) Requests made while
     /// no run() is active are served by the next run().
     void request(TaskType type, std::string payload = {});
 
     /// Whether run() is active. Thread-safe.
     bool running() const { return running_.load(); }
 
-private:
+  private:
     SamplerStats run_tiled(const SampleSource& source, const Splatter& splatter, Film& film,
                            const SamplerOptions& options, const SamplerHooks& hooks);
-    SamplerStats run_stochastic(const SampleSource& source, const Splatter& splatter,
-                                Film& film, const SamplerOptions& options,
-                                const SamplerHooks& hooks);
+    SamplerStats run_stochastic(const SampleSource& source, const Splatter& splatter, Film& film,
+                                const SamplerOptions& options, const SamplerHooks& hooks);
 
     // Render threads push finished work here and request() pushes control tasks (tile = -1),
     // so control requests are served in the merge thread's order with no extra lock.

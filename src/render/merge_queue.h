@@ -14,7 +14,7 @@
 namespace tessera {
 
 class MergeQueue {
-public:
+  public:
     /// Appends to the active queue and wakes the consumer. Thread-safe (any producer).
     void push(Task task);
     /// Inserts at the front of the active queue (control requests). Thread-safe.
@@ -35,7 +35,7 @@ public:
     /// Tasks in the active queue. Thread-safe; a snapshot only.
     size_t active_size() const;
 
-private:
+  private:
     size_t swap_locked();
 
     mutable std::mutex mutex_;

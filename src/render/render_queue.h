@@ -12,7 +12,7 @@
 namespace tessera {
 
 class RenderQueue {
-public:
+  public:
     /// Appends a task and wakes one waiting popper (all of them for a poison pill). Thread-safe.
     void push(Task task);
     /// Inserts a task at the front (high priority). Thread-safe.
@@ -24,7 +24,7 @@ public:
     /// Number of queued tasks (a poison pill counts). Thread-safe; a snapshot only.
     size_t size() const;
 
-private:
+  private:
     mutable std::mutex mutex_;
     std::condition_variable cv_;
     std::deque<Task> tasks_;

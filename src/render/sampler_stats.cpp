@@ -35,11 +35,21 @@ std::string json_quote(const std::string& s) {
     std::string out = "\"";
     for (char c : s) {
         switch (c) {
-            case '"': out += "\\\""; break;
-            case '\\': out += "\\\\"; break;
-            case '\n': out += "\\n"; break;
-            case '\t': out += "\\t"; break;
-            case '\r': out += "\\r"; break;
+            case '"':
+                out += "\\\"";
+                break;
+            case '\\':
+                out += "\\\\";
+                break;
+            case '\n':
+                out += "\\n";
+                break;
+            case '\t':
+                out += "\\t";
+                break;
+            case '\r':
+                out += "\\r";
+                break;
             default:
                 if (static_cast<unsigned char>(c) < 0x20) {
                     char buf[8];
@@ -75,8 +85,7 @@ std::string to_json(const SamplerStats& st,
       << "  \"tile_size\": " << st.tile_size << ",\n"
       << "  \"border\": " << st.border << ",\n"
       << "  \"windows\": " << st.windows << ",\n"
-      << "  \"sample_pixels\": [" << r.x0 << ", " << r.y0 << ", " << r.x1 << ", " << r.y1
-      << "],\n"
+      << "  \"sample_pixels\": [" << r.x0 << ", " << r.y0 << ", " << r.x1 << ", " << r.y1 << "],\n"
       << "  \"render_seconds\": " << json_number(st.wall_seconds) << ",\n"
       << "  \"samples\": " << st.samples << ",\n"
       << "  \"samples_per_second\": " << json_number(st.samples_per_second) << ",\n"
@@ -89,8 +98,8 @@ std::string to_json(const SamplerStats& st,
       << "  \"merge_busy_seconds\": " << json_number(st.merge_busy_seconds) << ",\n"
       << "  \"dropped_samples\": " << st.dropped << ",\n";
     if (st.has_first_dropped) {
-        o << "  \"first_dropped\": {\"x\": " << st.first_dropped.x << ", \"y\": "
-          << st.first_dropped.y << ", \"s\": " << st.first_dropped.s << "},\n";
+        o << "  \"first_dropped\": {\"x\": " << st.first_dropped.x
+          << ", \"y\": " << st.first_dropped.y << ", \"s\": " << st.first_dropped.s << "},\n";
     } else {
         o << "  \"first_dropped\": null,\n";
     }

@@ -30,28 +30,28 @@ struct DropTracker {
 };
 
 struct SamplerStats {
-    std::string sampler;             ///< "tiled" or "stochastic"
-    int threads = 0;                 ///< render threads
-    int tiles = 0;                   ///< tile buffers (stochastic: one image per thread)
-    int tile_size = 0;               ///< render window edge in pixels (tiled)
-    int border = 0;                  ///< splatter border in pixels
-    int windows = 0;                 ///< render windows (tiled)
-    IntRect sample_pixels;           ///< pixels whose samples were rendered
-    double wall_seconds = 0;         ///< run() from start to return
-    uint64_t samples = 0;            ///< samples evaluated (dropped ones included)
-    double samples_per_second = 0;   ///< samples / wall_seconds
-    int epochs = 0;                  ///< epochs started (tiled) / passes (stochastic)
-    uint64_t merges = 0;             ///< tiles merged into the film
-    uint64_t swaps = 0;              ///< merge-queue swaps
-    uint64_t growth_signals = 0;     ///< swaps that left more than 2 tasks (thesis' signal)
-    uint64_t largest_batch = 0;      ///< the thesis' "maximum sample size" (spp per task)
-    uint64_t overflows = 0;          ///< fixed-point clamps added to the film during the run
-    double merge_busy_seconds = 0;   ///< merge thread time spent outside swap()
-    uint64_t dropped = 0;            ///< non-finite samples not splatted
+    std::string sampler;            ///< "tiled" or "stochastic"
+    int threads = 0;                ///< render threads
+    int tiles = 0;                  ///< tile buffers (stochastic: one image per thread)
+    int tile_size = 0;              ///< render window edge in pixels (tiled)
+    int border = 0;                 ///< splatter border in pixels
+    int windows = 0;                ///< render windows (tiled)
+    IntRect sample_pixels;          ///< pixels whose samples were rendered
+    double wall_seconds = 0;        ///< run() from start to return
+    uint64_t samples = 0;           ///< samples evaluated (dropped ones included)
+    double samples_per_second = 0;  ///< samples / wall_seconds
+    int epochs = 0;                 ///< epochs started (tiled) / 1-spp passes, all threads (stoch.)
+    uint64_t merges = 0;            ///< tiles merged into the film
+    uint64_t swaps = 0;             ///< merge-queue swaps
+    uint64_t growth_signals = 0;    ///< swaps that left more than 2 tasks (thesis' signal)
+    uint64_t largest_batch = 0;     ///< the thesis' "maximum sample size" (spp per task)
+    uint64_t overflows = 0;         ///< fixed-point clamps added to the film during the run
+    double merge_busy_seconds = 0;  ///< merge thread time spent outside swap()
+    uint64_t dropped = 0;           ///< non-finite samples not splatted
     bool has_first_dropped = false;
-    DroppedSample first_dropped;     ///< smallest dropped (s, y, x); valid if has_first_dropped
-    uint64_t tile_bytes = 0;         ///< bytes of all tile (or per-thread image) buffers
-    bool stopped_early = false;      ///< a stop (kWriteExit / kPoison) request ended the run
+    DroppedSample first_dropped;  ///< smallest dropped (s, y, x); valid if has_first_dropped
+    uint64_t tile_bytes = 0;      ///< bytes of all tile (or per-thread image) buffers
+    bool stopped_early = false;   ///< a stop (kWriteExit / kPoison) request ended the run
 };
 
 /// Peak resident set size of this process in bytes (getrusage RUSAGE_SELF); 0 if unavailable.

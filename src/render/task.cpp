@@ -5,13 +5,20 @@ namespace tessera {
 
 const char* to_string(TaskType type) {
     switch (type) {
-        case TaskType::kRender: return "render";
-        case TaskType::kMerge: return "merge";
-        case TaskType::kWriteSnapshot: return "snapshot";
-        case TaskType::kWritePreview: return "preview";
-        case TaskType::kWriteExit: return "write-exit";
-        case TaskType::kTevConnect: return "tev";
-        case TaskType::kPoison: return "poison";
+        case TaskType::kRender:
+            return "render";
+        case TaskType::kMerge:
+            return "merge";
+        case TaskType::kWriteSnapshot:
+            return "snapshot";
+        case TaskType::kWritePreview:
+            return "preview";
+        case TaskType::kWriteExit:
+            return "write-exit";
+        case TaskType::kTevConnect:
+            return "tev";
+        case TaskType::kPoison:
+            return "poison";
     }
     return "unknown";
 }

@@ -14,7 +14,8 @@ namespace {
 /// Runs a schedule to the end. Before each next(), `queue_len(step)` is reported as the
 /// inactive size after a swap. Checks that every window's items are contiguous (each starts
 /// where the previous ended) and returns the per-window totals.
-std::vector<uint64_t> run_schedule(BatchSchedule& sched, const std::function<size_t(int)>& queue_len,
+std::vector<uint64_t> run_schedule(BatchSchedule& sched,
+                                   const std::function<size_t(int)>& queue_len,
                                    std::vector<BatchItem>* items = nullptr) {
     std::vector<uint64_t> got(size_t(sched.windows()), 0);
     for (int step = 0; step < 10000000; ++step) {
@@ -33,7 +34,8 @@ std::vector<uint64_t> run_schedule(BatchSchedule& sched, const std::function<siz
 
 TEST(BatchSchedule, ExactTotalForManySppAndWindowCounts) {
     const std::vector<int> window_counts = {1, 2, 3, 5, 7, 16, 17, 64, 101};
-    const std::vector<uint64_t> totals = {1, 2, 3, 4, 5, 7, 8, 9, 31, 100, 255, 256, 257, 1000, 4097};
+    const std::vector<uint64_t> totals = {1,  2,   3,   4,   5,   7,    8,   9,
+                                          31, 100, 255, 256, 257, 1000, 4097};
     // Growth patterns: never, always, and a pseudo-random mix of queue lengths 0..5.
     const std::vector<std::function<size_t(int)>> patterns = {
         [](int) { return size_t(0); },
@@ -46,9 +48,8 @@ TEST(BatchSchedule, ExactTotalForManySppAndWindowCounts) {
                 BatchSchedule sched(w, total);
                 const auto got = run_schedule(sched, patterns[p]);
                 for (int i = 0; i < w; ++i) {
-                    ASSERT_EQ(got[size_t(i)], total)
-                        << "windows " << w << " total " << total << " pattern " << p
-                        << " window " << i;
+                    ASSERT_EQ(got[size_t(i)], total) << "windows " << w << " total " << total
+                                                     << " pattern " << p << " window " << i;
                 }
                 EXPECT_TRUE(sched.finished());
                 EXPECT_FALSE(sched.next().has_value());
@@ -60,7 +61,8 @@ TEST(BatchSchedule, ExactTotalForManySppAndWindowCounts) {
 TEST(BatchSchedule, WithoutGrowthEveryEpochIsOneSamplePerPixel) {
     BatchSchedule sched(3, 5);
     std::vector<BatchItem> items;
-    run_schedule(sched, [](int) { return size_t(2); }, &items);  // 2 is not "more than 2"
+    run_schedule(
+        sched, [](int) { return size_t(2); }, &items);  // 2 is not "more than 2"
     ASSERT_EQ(items.size(), 15u);
     for (size_t i = 0; i < items.size(); ++i) {
         EXPECT_EQ(items[i].window, int(i % 3));  // scan order within each epoch
@@ -78,19 +80,19 @@ TEST(BatchSchedule, DoublesAtNextEpochOnlyWhenInactiveQueueHeldMoreThanTwo) {
     auto next_batch = [&] { return sched.next().value().batch; };
     // Epoch 0 starts at 1 spp.
     EXPECT_EQ(next_batch(), 1u);
-    sched.note_swap(3);            // growth signal raised during epoch 0 ...
-    EXPECT_EQ(next_batch(), 1u);   // ... does not change epoch 0 itself
-    EXPECT_EQ(next_batch(), 2u);   // epoch 1 doubles
-    sched.note_swap(2);            // not more than two: no signal
+    sched.note_swap(3);           // growth signal raised during epoch 0 ...
+    EXPECT_EQ(next_batch(), 1u);  // ... does not change epoch 0 itself
+    EXPECT_EQ(next_batch(), 2u);  // epoch 1 doubles
+    sched.note_swap(2);           // not more than two: no signal
     sched.note_swap(1);
     EXPECT_EQ(next_batch(), 2u);
-    EXPECT_EQ(next_batch(), 2u);   // epoch 2 keeps the batch
+    EXPECT_EQ(next_batch(), 2u);  // epoch 2 keeps the batch
     EXPECT_EQ(next_batch(), 2u);
     sched.note_swap(7);
-    sched.note_swap(9);            // several signals in one epoch still double once
-    EXPECT_EQ(next_batch(), 4u);   // epoch 3
+    sched.note_swap(9);           // several signals in one epoch still double once
+    EXPECT_EQ(next_batch(), 4u);  // epoch 3
     EXPECT_EQ(next_batch(), 4u);
-    EXPECT_EQ(next_batch(), 4u);   // epoch 4: the flag was cleared at epoch 3's start
+    EXPECT_EQ(next_batch(), 4u);  // epoch 4: the flag was cleared at epoch 3's start
     EXPECT_EQ(sched.epochs(), 5);
     EXPECT_EQ(sched.growth_signals(), 3u);
     EXPECT_EQ(sched.largest_batch(), 4u);
@@ -99,7 +101,8 @@ TEST(BatchSchedule, DoublesAtNextEpochOnlyWhenInactiveQueueHeldMoreThanTwo) {
 TEST(BatchSchedule, LastEpochIsCutToTheTarget) {
     BatchSchedule sched(3, 10);
     std::vector<BatchItem> items;
-    run_schedule(sched, [](int) { return size_t(5); }, &items);  // grow at every epoch
+    run_schedule(
+        sched, [](int) { return size_t(5); }, &items);  // grow at every epoch
     // 1 + 2 + 4 = 7, then 8 would overshoot: the fourth epoch gets 10 − 7 = 3.
     ASSERT_EQ(items.size(), 12u);
     const uint64_t expected[] = {1, 2, 4, 3};

@@ -1,5 +1,7 @@
 // Render and merge queues: poison-pill semantics, priority, blocking, and no loss or duplication
 // of tasks under many producers (run under ThreadSanitizer in CI).
+#include "render/render_queue.h"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -9,7 +11,6 @@
 #include <vector>
 
 #include "render/merge_queue.h"
-#include "render/render_queue.h"
 
 namespace tessera {
 namespace {

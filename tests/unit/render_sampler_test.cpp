@@ -29,7 +29,7 @@ constexpr int kHeight = 29;
 /// inside the pixel, four wavelengths and a pseudo-random spectrum. Optionally poisons chosen
 /// samples with NaN, throws at one, or counts evaluations per pixel.
 class HashSource : public SampleSource {
-public:
+  public:
     explicit HashSource(uint64_t seed = 7) : seed_(seed) {}
 
     void evaluate(int x, int y, uint64_t s, FilmSample& out) const override {
@@ -51,7 +51,7 @@ public:
     std::unique_ptr<std::tuple<int, int, uint64_t>> throw_at;
     std::unique_ptr<std::atomic<uint64_t>[]> counts;
 
-private:
+  private:
     uint64_t seed_;
 };
 
@@ -89,7 +89,8 @@ Film reference(const TestScene& su, const SampleSource& src, const IntRect& regi
 
 Film reference(const TestScene& su, const SampleSource& src, uint64_t b, uint64_t e,
                const IntRect& region = {0, 0, kWidth, kHeight}) {
-    return reference(su, src, region, [b](int, int) { return b; }, [e](int, int) { return e; });
+    return reference(
+        su, src, region, [b](int, int) { return b; }, [e](int, int) { return e; });
 }
 
 ::testing::AssertionResult same_sums(const Film& a, const Film& b) {
@@ -468,7 +469,7 @@ TEST(SamplerStats, JsonHasTheBenchmarkFields) {
     st.has_first_dropped = true;
     st.first_dropped = {3, 4, 5};
     const std::string j = to_json(st, {{"peak_rss_bytes", std::to_string(peak_rss_bytes())},
-                                      {"scene", json_quote("a \"b\"")}});
+                                       {"scene", json_quote("a \"b\"")}});
     EXPECT_NE(j.find("\"sampler\": \"tiled\""), std::string::npos);
     EXPECT_NE(j.find("\"samples\": 1234,"), std::string::npos);
     EXPECT_NE(j.find("\"largest_batch\": 16,"), std::string::npos);

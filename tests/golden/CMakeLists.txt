@@ -1,0 +1,20 @@
+# Golden (determinism, reference images) and statistical (analytic expectations) suites. Both
+# render in-process through the same RenderJob the CLI uses; CLI-level checks run as scripts.
+add_library(tessera_golden_util STATIC golden_util.cpp)
+target_link_libraries(tessera_golden_util PUBLIC tessera_lib GTest::gtest)
+target_compile_definitions(tessera_golden_util PUBLIC
+    TESSERA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TESSERA_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+add_executable(tessera_golden_tests determinism_test.cpp)
+target_link_libraries(tessera_golden_tests PRIVATE tessera_golden_util GTest::gtest_main)
+gtest_discover_tests(tessera_golden_tests PROPERTIES LABELS golden DISCOVERY_TIMEOUT 60)
+
+add_executable(tessera_stat_tests analytic_test.cpp)
+target_link_libraries(tessera_stat_tests PRIVATE tessera_golden_util GTest::gtest_main)
+gtest_discover_tests(tessera_stat_tests PROPERTIES LABELS stat DISCOVERY_TIMEOUT 60)
+
+# End-to-end through the executable: crop/pixel/sample-range/merge equalities, exit codes.
+add_test(NAME cli.render_merge_equalities
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli)
+set_tests_properties(cli.render_merge_equalities PROPERTIES LABELS golden)

@@ -1,0 +1,102 @@
+// Unbiasedness against analytic solutions: the mean over 16 independent seeds of each scene's
+// image-mean luminance must match the closed-form value within 3 standard errors (the z-score
+// is reported). Scenes and derivations: tests/golden/scenes/*.pbrt.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "golden_util.h"
+
+using namespace tessera;
+using namespace tessera::testing;
+
+namespace {
+
+struct Estimate {
+    double mean = 0, standard_error = 0;
+};
+
+/// Mean and standard error (over seeds) of the film-wide mean of value channel `channel`.
+Estimate over_seeds(RenderCommandOptions o, int seeds, int channel_from_xyz = 1) {
+    std::vector<double> m;
+    for (int s = 0; s < seeds; ++s) {
+        o.seed = 1000 + uint64_t(s);
+        const RenderRun r = render(o);
+        m.push_back(channel_mean(*r.film, r.film->layout().xyz_channel() + channel_from_xyz));
+    }
+    Estimate e;
+    e.mean = std::accumulate(m.begin(), m.end(), 0.0) / seeds;
+    double var = 0;
+    for (double v : m) var += (v - e.mean) * (v - e.mean);
+    var /= (seeds - 1);
+    e.standard_error = std::sqrt(var / seeds);
+    return e;
+}
+
+void expect_within_3_sigma(const Estimate& e, double expected, const char* what) {
+    const double z = (e.mean - expected) / e.standard_error;
+    std::cout << what << ": mean " << e.mean << " expected " << expected << " SE "
+              << e.standard_error << " z " << z << "\n";
+    EXPECT_LT(std::abs(z), 3.0) << what;
+    EXPECT_GT(e.standard_error, 0.0) << what << ": no variance means the test measures nothing";
+}
+
+RenderCommandOptions scene(const char* name, uint64_t spp) {
+    RenderCommandOptions o;
+    o.scene = source_path(std::string("tests/golden/scenes/") + name);
+    o.spp = spp;
+    o.threads = 2;
+    o.spectrum = "s8v";
+    return o;
+}
+
+}  // namespace
+
+TEST(Analytic, SphereInteriorRadianceIsOne) {
+    // ρ = ½ sphere, point light of intensity π at the centre: L = 1 (luminance), all depths.
+    expect_within_3_sigma(over_seeds(scene("sphere-interior.pbrt", 8), 16), 1.0, "sphere interior");
+}
+
+TEST(Analytic, SphereInteriorTruncatedDepth) {
+    // With maxdepth N only N bounces are summed: Y = 1 − 2^−N.
+    RenderCommandOptions o = scene("sphere-interior.pbrt", 8);
+    o.max_depth = 3;
+    expect_within_3_sigma(over_seeds(o, 16), 1.0 - 1.0 / 8, "sphere interior, maxdepth 3");
+}
+
+TEST(Analytic, WhiteFurnaceAreaEmitter) {
+    expect_within_3_sigma(over_seeds(scene("white-furnace-area.pbrt", 8), 16), 1.0,
+                          "white furnace (area emitter)");
+}
+
+TEST(Analytic, WhiteFurnaceInfiniteLight) {
+    expect_within_3_sigma(over_seeds(scene("white-furnace.pbrt", 8), 16), 1.0,
+                          "white furnace (infinite light)");
+}
+
+TEST(Analytic, DirectIntegratorPointLightOnPlane) {
+    // Centre pixel of direct-plane.pbrt: Y = 0.0397876172 (derivation in the scene file).
+    RenderCommandOptions o = scene("direct-plane.pbrt", 16);
+    o.pixel = "16,16";
+    expect_within_3_sigma(over_seeds(o, 16), 0.0397876172, "direct, point light over plane");
+}
+
+TEST(Analytic, SpectralBandsMatchFlatRadiance) {
+    // The white furnace's radiance is flat: 1/Σȳ = 0.0093583085 W·m⁻²·sr⁻¹·nm⁻¹ in every band.
+    RenderCommandOptions o = scene("white-furnace-area.pbrt", 8);
+    std::vector<double> m;
+    for (int band : {0, 3, 7}) {
+        std::vector<double> v;
+        for (int s = 0; s < 16; ++s) {
+            o.seed = 2000 + uint64_t(s);
+            v.push_back(channel_mean(*render(o).film, band));
+        }
+        Estimate e;
+        e.mean = std::accumulate(v.begin(), v.end(), 0.0) / 16;
+        double var = 0;
+        for (double x : v) var += (x - e.mean) * (x - e.mean);
+        e.standard_error = std::sqrt(var / 15 / 16);
+        expect_within_3_sigma(e, 0.0093583085, "flat band radiance");
+    }
+}

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# End-to-end checks through the `tessera` executable: exit codes and flag errors, --pixel and
+# --crop against the full render, --sample-range partials merged by `tessera merge` against
+# the whole range, --debug-sample output, and an interrupted render still writing its image.
+# Usage: cli_test.sh TESSERA SOURCE_DIR WORK_DIR
+set -u
+tessera=$1 src=$2 work=$3
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+scene=$src/references/scenes/cornell-box/cornell-box.pbrt
+common=(--resolution 32x32 --spp 6 --seed 3 --spectrum s8v --quiet)
+fails=0 passes=0
+check() {  # check NAME COMMAND...
+    local name=$1; shift
+    if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; fails=$((fails + 1)); fi
+}
+hash_of() { "$tessera" hash "$@"; }
+
+# Full render, then a crop, a pixel and two sample ranges.
+"$tessera" render "$scene" "${common[@]}" --threads 2 -o full.exr || { echo "render failed"; exit 1; }
+"$tessera" render "$scene" "${common[@]}" --threads 1 --tile-size 4 --crop 3,5,20,17 -o crop.exr
+check "crop equals the full render's pixels" \
+    test "$(hash_of crop.exr)" = "$(hash_of full.exr --window 3,5,20,17)"
+"$tessera" render "$scene" "${common[@]}" --threads 2 --pixel 9,21 -o pixel.exr
+check "pixel equals the full render's pixel" \
+    test "$(hash_of pixel.exr)" = "$(hash_of full.exr --window 9,21,10,22)"
+"$tessera" render "$scene" "${common[@]}" --sample-range 0:2 -o a.tspart
+"$tessera" render "$scene" "${common[@]}" --threads 3 --sample-range 2:6 -o b.tspart
+check "merge exits 0" "$tessera" merge a.tspart b.tspart -o merged.exr
+check "merged partials equal the whole range" test "$(hash_of merged.exr)" = "$(hash_of full.exr)"
+check "a partial alone differs" test "$(hash_of full.exr)" != "$("$tessera" merge a.tspart -o a.exr && hash_of a.exr)"
+"$tessera" render "$scene" "${common[@]}" --sample-range 1:3 -o c.tspart
+"$tessera" merge a.tspart c.tspart -o bad.exr 2> overlap.err
+check "overlapping sample ranges are refused with exit 2" test $? -eq 2
+check "overlap message names the ranges" grep -q "0:2" overlap.err
+
+# Flag and scene errors: exit 2, message names the flag or the file:line:col.
+"$tessera" render "$scene" --crop 1,2,3 2> e1.err
+check "malformed --crop exits 2" test $? -eq 2
+check "malformed --crop names the flag" grep -q -- "--crop" e1.err
+"$tessera" render "$scene" --spectrum s99x 2> e2.err
+check "unknown --spectrum exits 2" test $? -eq 2
+check "unknown --spectrum names the flag" grep -q -- "--spectrum" e2.err
+printf 'WorldBegin\nShape "sphere" "float radius" "abc"\n' > bad.pbrt
+"$tessera" render bad.pbrt 2> e3.err
+check "bad scene parameter exits 2" test $? -eq 2
+check "bad scene parameter names file:line:col" grep -q "bad.pbrt:2:31" e3.err
+printf 'WorldBegin\nShape "torus"\n' > unsupported.pbrt
+"$tessera" render unsupported.pbrt 2> e4.err
+check "unsupported shape exits 2" test $? -eq 2
+check "unsupported shape names the directive" grep -q 'unsupported.pbrt:2:1: error: Shape "torus"' e4.err
+"$tessera" render does-not-exist.pbrt 2> e5.err
+check "missing scene exits 2" test $? -eq 2
+"$tessera" render "$scene" --threads 0 2> e6.err
+check "--threads 0 exits 2" test $? -eq 2
+check "--threads 0 names the flag" grep -q -- "--threads" e6.err
+check "--version" eval "\"$tessera\" --version > version.txt"
+check "render --help" eval "\"$tessera\" render --help > help.txt"
+
+# --debug-sample prints the path of exactly one sample.
+"$tessera" render "$scene" "${common[@]}" --debug-sample 16,16,2 > debug.txt
+check "debug sample prints the pixel and sample" grep -q "pixel (16, 16) sample 2" debug.txt
+check "debug sample prints the splat" grep -q "splat to pixel (16, 16)" debug.txt
+
+# SIGINT during an unlimited render writes the image and exits 130.
+"$tessera" render "$scene" --resolution 32x32 --spp 0 --spectrum s8v --quiet -o interrupted.exr &
+pid=$!
+sleep 2
+kill -INT $pid
+wait $pid
+check "SIGINT exits 130" test $? -eq 130
+check "SIGINT wrote the image" test -s interrupted.exr
+"$tessera" render "$scene" --resolution 32x32 --spp 0 --spectrum s8v --quiet -o terminated.exr &
+pid=$!
+sleep 2
+kill -TERM $pid
+wait $pid
+check "SIGTERM exits 143" test $? -eq 143
+check "SIGTERM wrote the image" test -s terminated.exr
+
+echo "$passes passed, $fails failed"
+test $fails -eq 0

@@ -1,0 +1,40 @@
+// In-process rendering for tests, through the same job resolution as `tessera render`.
+#include "golden_util.h"
+
+namespace tessera::testing {
+
+std::string source_path(const std::string& relative) {
+    return std::string(TESSERA_SOURCE_DIR) + "/" + relative;
+}
+
+RenderRun render(const RenderCommandOptions& o) {
+    RenderRun r;
+    r.job = make_render_job(o);
+    RenderJob& j = *r.job;
+    r.film = std::make_unique<Film>(j.layout, j.width, j.height, j.region);
+    SamplerOptions so;
+    so.kind = o.sampler == "stochastic" ? SamplerOptions::Kind::kStochastic
+                                        : SamplerOptions::Kind::kTiled;
+    so.threads = j.threads;
+    so.tile_size = o.tile_size;
+    so.tile_multiplier = o.tile_multiplier;
+    so.sample_begin = j.sample_begin;
+    so.sample_end = j.sample_end;
+    ImageSampler sampler;
+    r.stats = sampler.run(*j.source, *j.splatter, *r.film, so);
+    return r;
+}
+
+double channel_mean(const Film& film, int c) {
+    const IntRect& r = film.region();
+    std::vector<double> v(size_t(film.layout().value_channels()));
+    double sum = 0;
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) {
+            film.pixel_values(x, y, v.data());
+            sum += v[size_t(c)];
+        }
+    return sum / (double(r.width()) * r.height());
+}
+
+}  // namespace tessera::testing
