@@ -17,6 +17,7 @@ struct BsdfSample {
     float pdf = 0;         ///< solid-angle pdf (for specular lobes: the discrete probability)
     bool specular = false; ///< delta lobe: no MIS, no NEE at this vertex
     float eta = 1;         ///< relative IOR crossed (1 for reflection): RR's η² scaling
+    bool transmission = false;  ///< wi is on the other side of the surface than wo
 };
 
 class Material {
@@ -36,6 +37,13 @@ public:
     /// Hemispherical reflectance-like colour for the albedo AOV.
     virtual SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const = 0;
     virtual std::string name() const = 0;
+    /// Beer–Lambert absorption inside the material (Tessera's tinted-glass extension), per scene
+    /// unit of length; the path integrator multiplies by exp(−σ·d) for every segment of length
+    /// d travelled inside (entered by a transmission through the side opposite the normal).
+    virtual bool absorbs() const { return false; }
+    virtual SampledSpectrum absorption(const SampledWavelengths&) const {
+        return SampledSpectrum(0.0f);
+    }
 };
 using MaterialPtr = std::shared_ptr<const Material>;
 

@@ -1,0 +1,18 @@
+// Placeholder for `tessera ctl` while it is being written (see its issue); replaced by the
+// real command.
+#include "app/commands.h"
+
+#include <iostream>
+
+namespace tessera {
+
+Command add_ctl_command(CLI::App& app) {
+    CLI::App* sub = app.add_subcommand("ctl", "(not available yet)");
+    sub->allow_extras();
+    return {sub, [] {
+                std::cerr << "tessera ctl: not available yet\n";
+                return 2;
+            }};
+}
+
+}  // namespace tessera
