@@ -131,6 +131,13 @@ uint32_t EmbreeScene::add_analytic(const AnalyticShape* shape) {
 
 void EmbreeScene::commit() { rtcCommitScene(impl_->scene); }
 
+void EmbreeScene::bounds(Vec3f& lo, Vec3f& hi) const {
+    RTCBounds b;
+    rtcGetSceneBounds(impl_->scene, &b);
+    lo = {b.lower_x, b.lower_y, b.lower_z};
+    hi = {b.upper_x, b.upper_y, b.upper_z};
+}
+
 bool EmbreeScene::intersect(const Ray& r, RayHit& hit) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);

@@ -38,6 +38,8 @@ public:
     uint32_t add_analytic(const AnalyticShape* shape);
     /// Builds the BVH; call once after all add_* and before any query.
     void commit();
+    /// World bounds of everything committed (lo > hi when empty).
+    void bounds(Vec3f& lo, Vec3f& hi) const;
 
     /// Closest hit with t in (ray.tmin, ray.tmax). Thread-safe after commit().
     bool intersect(const Ray& ray, RayHit& hit) const;

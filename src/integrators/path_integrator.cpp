@@ -44,10 +44,20 @@ public:
         float eta_scale = 1;
         float prev_bsdf_pdf = 0;
         Vec3f prev_p;
+        const Material* inside = nullptr;  // absorbing material the ray travels through
         const PowerLightSampler& lights = scene.light_sampler();
         for (int depth = 0;;) {
             SurfaceHit hit;
-            if (!scene.intersect(ray, hit)) {
+            const bool found = scene.intersect(ray, hit);
+            if (inside) {
+                // Beer–Lambert: attenuate by the segment inside the absorbing dielectric.
+                const SampledSpectrum sigma = inside->absorption(wl);
+                for (int i = 0; i < kSpectrumSamples; ++i)
+                    beta[i] *= found ? std::exp(-sigma[i] * hit.t) : 0.0f;
+                TESSERA_TRACE(trace, "  absorption over {:.6g}: beta {}", found ? hit.t : kInfinity,
+                              fmt_spec(beta));
+            }
+            if (!found) {
                 for (const auto& inf : scene.infinite_lights()) {
                     const SampledSpectrum le = beta * inf->Le(ray.d, wl);
                     L += le;
@@ -91,7 +101,7 @@ public:
                 if (light && light->sample_li(sp.p, rng.get(d, BounceDim::kLightU),
                                               rng.get(d, BounceDim::kLightV), wl, ls)) {
                     const SampledSpectrum f = mat->f(sp, wo, ls.wi, wl) * std::abs(dot(ls.wi, sp.ns));
-                    const bool visible = !f.is_black() && scene.unoccluded(sp.p, sp.ng, ls.p_light);
+                    const bool visible = !f.is_black() && scene.unoccluded(sp.p, sp.ng, ls);
                     if (visible) {
                         const float pl = pmf * ls.pdf;
                         float w = 1;
@@ -122,6 +132,11 @@ public:
             TESSERA_TRACE(trace, "  BSDF sample wi={} pdf {:.6g}{} beta {}", fmt_vec(bs.wi), bs.pdf,
                           bs.specular ? " (specular)" : "", fmt_spec(beta));
             specular_bounce = bs.specular;
+            if (bs.transmission) {
+                // Entering through the outside (wi against the outward normal) or leaving.
+                const bool entering = dot(bs.wi, sp.ng) < 0;
+                inside = entering && mat->absorbs() ? mat : nullptr;
+            }
             prev_bsdf_pdf = bs.pdf;
             prev_p = sp.p;
             if (bs.eta != 1) eta_scale *= sqr(bs.eta);
@@ -160,9 +175,16 @@ public:
         SampledWavelengths& wl = out.wl;
         SampledSpectrum L(0.0f), beta(1.0f);
         Ray ray = camera_ray;
+        const Material* inside = nullptr;
         for (int depth = 0;; ++depth) {
             SurfaceHit hit;
-            if (!scene.intersect(ray, hit)) {
+            const bool found = scene.intersect(ray, hit);
+            if (inside) {
+                const SampledSpectrum sigma = inside->absorption(wl);
+                for (int i = 0; i < kSpectrumSamples; ++i)
+                    beta[i] *= found ? std::exp(-sigma[i] * hit.t) : 0.0f;
+            }
+            if (!found) {
                 for (const auto& inf : scene.infinite_lights()) L += beta * inf->Le(ray.d, wl);
                 break;
             }
@@ -179,6 +201,8 @@ public:
                                  wl, bs))
                     break;
                 beta *= bs.f * (std::abs(dot(bs.wi, sp.ns)) / bs.pdf);
+                if (bs.transmission)
+                    inside = dot(bs.wi, sp.ng) < 0 && mat->absorbs() ? mat : nullptr;
                 ray = spawn_ray(sp, bs.wi);
                 continue;
             }
@@ -189,7 +213,7 @@ public:
                 const uint32_t dim = uint32_t(Dim::kBounceBase) + 1024 + 2 * uint32_t(i);
                 if (!all[i]->sample_li(sp.p, rng.get(dim), rng.get(dim + 1), wl, ls)) continue;
                 const SampledSpectrum f = mat->f(sp, wo, ls.wi, wl) * std::abs(dot(ls.wi, sp.ns));
-                if (f.is_black() || !scene.unoccluded(sp.p, sp.ng, ls.p_light)) continue;
+                if (f.is_black() || !scene.unoccluded(sp.p, sp.ng, ls)) continue;
                 const SampledSpectrum c = beta * f * ls.L * (1 / ls.pdf);
                 L += c;
                 TESSERA_TRACE(trace, "  light {} ({}) contributes {}", i, all[i]->name(), fmt_spec(c));

@@ -58,6 +58,8 @@ void Scene::add_light(LightPtr light) {
     lights_.push_back(std::move(light));
 }
 
+void Scene::add_after_commit(std::function<void()> f) { pending_distant_.push_back(std::move(f)); }
+
 void Scene::add_infinite_light(std::shared_ptr<const InfiniteLight> light) {
     infinite_.push_back(std::move(light));
 }
@@ -69,6 +71,13 @@ void Scene::set_camera(const CameraParams& params) {
 void Scene::commit() {
     if (!camera_) throw std::logic_error("Scene::commit without a camera");
     accel_.commit();
+    Vec3f lo, hi;
+    accel_.bounds(lo, hi);
+    if (lo.x <= hi.x) {
+        center_ = (lo + hi) * 0.5f;
+        radius_ = length(hi - lo) * 0.5f;
+    }
+    for (auto& d : pending_distant_) d();
     light_sampler_ = std::make_unique<PowerLightSampler>(all_lights_);
 }
 
@@ -89,6 +98,14 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.light = g.lights.empty() ? nullptr : g.lights[0];
     }
     return true;
+}
+
+bool Scene::unoccluded(const Vec3f& a, const Vec3f& ng_a, const LightSample& ls) const {
+    if (!ls.at_infinity) return unoccluded(a, ng_a, ls.p_light);
+    Ray r;
+    r.o = offset_ray_origin(a, ng_a, ls.wi);
+    r.d = ls.wi;
+    return !accel_.occluded(r);
 }
 
 bool Scene::unoccluded(const Vec3f& a, const Vec3f& ng_a, const Vec3f& b) const {

@@ -35,6 +35,11 @@ public:
     bool intersect(const Ray& ray, SurfaceHit& hit) const;
     /// True when nothing blocks the open segment between a and b. Thread-safe.
     bool unoccluded(const Vec3f& a, const Vec3f& ng_a, const Vec3f& b) const;
+    /// Shadow test of a light sample taken at a (towards ls.p_light, or along ls.wi to infinity).
+    bool unoccluded(const Vec3f& a, const Vec3f& ng_a, const LightSample& ls) const;
+    /// Radius of a sphere around the scene's bounds (valid after commit()).
+    float radius() const { return radius_; }
+    Vec3f center() const { return center_; }
 
     // --- construction (single-threaded, before commit) ---
     /// Adds a mesh; per-triangle area lights are created when `emission` is set.
@@ -49,6 +54,9 @@ public:
     void add_light(LightPtr light);
     void add_infinite_light(std::shared_ptr<const InfiniteLight> light);
     void set_camera(const CameraParams& params);
+    /// Runs f during commit(), after the BVH is built and radius() is known, before the light
+    /// sampler is made (distant lights need the scene radius for their power).
+    void add_after_commit(std::function<void()> f);
     /// Builds the BVH and the light sampler.
     void commit();
 
@@ -81,6 +89,9 @@ private:
     std::unique_ptr<PerspectiveCamera> camera_;
     std::unique_ptr<PowerLightSampler> light_sampler_;
     size_t triangles_ = 0;
+    float radius_ = 0;
+    std::vector<std::function<void()>> pending_distant_;
+    Vec3f center_;
 };
 
 }  // namespace tessera

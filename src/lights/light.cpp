@@ -30,6 +30,59 @@ bool PointLight::sample_li(const Vec3f& ref, float, float, const SampledWaveleng
 
 float PointLight::power() const { return 4 * kPi * spectrum_mean(*intensity_); }
 
+SpotLight::SpotLight(const Vec3f& position, const Vec3f& axis, SpectrumPtr intensity,
+                     float cone_angle_deg, float cone_delta_deg)
+    : p_(position), axis_(normalize(axis)), intensity_(std::move(intensity)) {
+    cos_falloff_end_ = std::cos(cone_angle_deg * kPi / 180);
+    cos_falloff_start_ = std::cos((cone_angle_deg - cone_delta_deg) * kPi / 180);
+}
+
+float SpotLight::falloff(const Vec3f& w) const {
+    const float c = dot(w, axis_);
+    if (c >= cos_falloff_start_) return 1;
+    if (c <= cos_falloff_end_) return 0;
+    const float t = (c - cos_falloff_end_) / (cos_falloff_start_ - cos_falloff_end_);
+    return t * t * (3 - 2 * t);  // pbrt-v4's SmoothStep
+}
+
+bool SpotLight::sample_li(const Vec3f& ref, float, float, const SampledWavelengths& wl,
+                          LightSample& out) const {
+    const Vec3f d = p_ - ref;
+    const float dist2 = length_squared(d);
+    if (dist2 == 0) return false;
+    out.wi = d / std::sqrt(dist2);
+    const float f = falloff(-out.wi);
+    if (f == 0) return false;
+    out.p_light = p_;
+    out.L = intensity_->sample(wl) * (f / dist2);
+    out.pdf = 1;
+    out.delta = true;
+    return true;
+}
+
+float SpotLight::power() const {
+    // pbrt-v4's Phi: 2π·I·((1 − cos_start) + (cos_start − cos_end)/2).
+    return 2 * kPi * spectrum_mean(*intensity_) *
+           ((1 - cos_falloff_start_) + (cos_falloff_start_ - cos_falloff_end_) / 2);
+}
+
+DistantLight::DistantLight(const Vec3f& dir, SpectrumPtr irradiance, float scene_radius)
+    : dir_(normalize(dir)), irradiance_(std::move(irradiance)), scene_radius_(scene_radius) {}
+
+bool DistantLight::sample_li(const Vec3f&, float, float, const SampledWavelengths& wl,
+                             LightSample& out) const {
+    out.wi = -dir_;
+    out.L = irradiance_->sample(wl);
+    out.pdf = 1;
+    out.delta = true;
+    out.at_infinity = true;
+    return true;
+}
+
+float DistantLight::power() const {
+    return kPi * scene_radius_ * scene_radius_ * spectrum_mean(*irradiance_);
+}
+
 DiffuseAreaLight::DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided)
     : shape_(shape), radiance_(std::move(radiance)), two_sided_(two_sided) {}
 

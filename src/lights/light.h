@@ -17,7 +17,9 @@ struct LightSample {
     Vec3f p_light;      ///< point on the light (for the shadow ray)
     float pdf = 0;      ///< solid-angle pdf at ref; 1 for delta lights
     bool delta = false;
+    bool at_infinity = false;  ///< distant light: the shadow ray is unbounded (p_light unused)
 };
+
 
 class Light {
 public:
@@ -49,6 +51,43 @@ public:
 private:
     Vec3f p_;
     SpectrumPtr intensity_;
+};
+
+/// pbrt-v4 "spot": I(λ)·smoothstep falloff between cosfalloffend (full intensity inside
+/// coneangle − conedelta) and the cone edge; position `from`, axis towards `to`.
+class SpotLight final : public Light {
+public:
+    SpotLight(const Vec3f& position, const Vec3f& axis, SpectrumPtr intensity, float cone_angle_deg,
+              float cone_delta_deg);
+    bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
+                   LightSample& out) const override;
+    bool is_delta() const override { return true; }
+    float power() const override;
+    std::string name() const override { return "spot"; }
+    /// Angular falloff for a unit direction w leaving the light (1 inside the inner cone).
+    float falloff(const Vec3f& w) const;
+
+private:
+    Vec3f p_, axis_;
+    SpectrumPtr intensity_;
+    float cos_falloff_start_, cos_falloff_end_;
+};
+
+/// pbrt-v4 "distant": irradiance E(λ) on a surface facing the light, arriving along `dir`
+/// (unit, the direction the light travels). Needs the scene radius for its power estimate.
+class DistantLight final : public Light {
+public:
+    DistantLight(const Vec3f& dir, SpectrumPtr irradiance, float scene_radius);
+    bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
+                   LightSample& out) const override;
+    bool is_delta() const override { return true; }
+    float power() const override;
+    std::string name() const override { return "distant"; }
+
+private:
+    Vec3f dir_;
+    SpectrumPtr irradiance_;
+    float scene_radius_;
 };
 
 /// Diffuse area light on one shape (pbrt-v4 makes one per triangle of an emissive mesh).

@@ -1,42 +1,55 @@
-// Batch schedule: every window of an epoch gets the same batch, so all windows hold the same
-// sample count at epoch boundaries and the final cut is simply "total − scheduled".
+// Batch schedule: every window of an epoch gets the epoch's batch cut to what it still lacks, so
+// windows that start equal stay equal at epoch boundaries, and resumed windows that start
+// unequal each end with exactly the total.
 #include "render/batch_schedule.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace tessera {
 
 BatchSchedule::BatchSchedule(int windows, uint64_t total_per_window, bool unlimited)
+    : BatchSchedule(windows, total_per_window, unlimited,
+                    std::vector<uint64_t>(size_t(std::max(0, windows)), 0)) {}
+
+BatchSchedule::BatchSchedule(int windows, uint64_t total_per_window, bool unlimited,
+                             const std::vector<uint64_t>& start)
     : windows_(std::max(0, windows)),
       total_(unlimited ? 0 : total_per_window),
-      unlimited_(unlimited) {}
+      unlimited_(unlimited),
+      have_(start) {
+    if (have_.size() != size_t(windows_)) {
+        throw std::invalid_argument("batch schedule: " + std::to_string(start.size()) +
+                                    " start counts for " + std::to_string(windows_) + " windows");
+    }
+    for (uint64_t h : have_) unfinished_ += h < total_ ? 1 : 0;
+}
 
 bool BatchSchedule::finished() const {
     if (stopped_ || windows_ == 0) return true;
     if (unlimited_) return false;
-    // Finished when the current epoch has been fully handed out and it reached the total.
-    const bool epoch_done = epoch_ < 0 || next_window_ >= windows_;
-    const uint64_t after = epoch_ < 0 ? 0 : epoch_start_ + epoch_batch_;
-    return epoch_done && after >= total_;
+    return unfinished_ == 0;
 }
 
 std::optional<BatchItem> BatchSchedule::next() {
     if (finished()) return std::nullopt;
-    if (epoch_ < 0 || next_window_ >= windows_) {
-        if (epoch_ >= 0) {
-            epoch_start_ += epoch_batch_;
+    for (;;) {
+        if (epoch_ < 0 || next_window_ >= windows_) {
             // Doubling only between epochs keeps sample counts uniform over the image.
-            if (grow_) batch_ = std::min(batch_ * 2, kMaxBatch);
+            if (epoch_ >= 0 && grow_) batch_ = std::min(batch_ * 2, kMaxBatch);
+            grow_ = false;
+            ++epoch_;
+            next_window_ = 0;
         }
-        grow_ = false;
-        ++epoch_;
-        next_window_ = 0;
-        epoch_batch_ = unlimited_ ? batch_ : std::min(batch_, total_ - epoch_start_);
-        largest_ = std::max(largest_, epoch_batch_);
+        const int w = next_window_++;
+        const uint64_t have = have_[size_t(w)];
+        if (!unlimited_ && have >= total_) continue;  // a resumed window that is already done
+        const uint64_t batch = unlimited_ ? batch_ : std::min(batch_, total_ - have);
+        have_[size_t(w)] = have + batch;
+        if (!unlimited_ && have + batch >= total_) --unfinished_;
+        largest_ = std::max(largest_, batch);
+        return BatchItem{w, epoch_, have, batch};
     }
-    BatchItem item{next_window_, epoch_, epoch_start_, epoch_batch_};
-    ++next_window_;
-    return item;
 }
 
 void BatchSchedule::note_swap(size_t inactive_size) {
@@ -47,8 +60,8 @@ void BatchSchedule::note_swap(size_t inactive_size) {
 }
 
 uint64_t BatchSchedule::scheduled(int w) const {
-    if (epoch_ < 0 || w < 0 || w >= windows_) return 0;
-    return epoch_start_ + (w < next_window_ ? epoch_batch_ : 0);
+    if (w < 0 || w >= windows_) return 0;
+    return have_[size_t(w)];
 }
 
 }  // namespace tessera

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace tessera {
 
@@ -32,6 +33,12 @@ class BatchSchedule {
     /// windows >= 0 render windows; total_per_window: samples per pixel every window must end
     /// with (ignored when unlimited). A schedule with no windows or a zero total is finished.
     BatchSchedule(int windows, uint64_t total_per_window, bool unlimited = false);
+    /// As above, but window w already holds start[w] samples per pixel (a resumed render):
+    /// each window continues from its own count, gets min(epoch batch, what it lacks) per epoch
+    /// and is skipped once it has the total. start.size() must equal windows
+    /// (std::invalid_argument otherwise); counts above the total count as finished.
+    BatchSchedule(int windows, uint64_t total_per_window, bool unlimited,
+                  const std::vector<uint64_t>& start);
 
     /// The next assignment in scan order, starting a new epoch after the last window (the
     /// batch doubles then if the growth flag was raised since the previous epoch started, and
@@ -67,8 +74,10 @@ class BatchSchedule {
     bool grow_ = false;
     int epoch_ = -1;            // -1: no epoch started yet
     int next_window_ = 0;       // next window of the current epoch
-    uint64_t epoch_start_ = 0;  // samples per pixel every window had before the current epoch
-    uint64_t epoch_batch_ = 0;  // the (possibly cut) batch of the current epoch
+    // Per window rather than one epoch start, so resumed windows with unequal counts work; with
+    // equal starts every window of an epoch still gets the same (cut) batch.
+    std::vector<uint64_t> have_;
+    int unfinished_ = 0;        // windows with have_ < total_ (limited schedules)
     uint64_t batch_ = 1;
     uint64_t largest_ = 0;
     uint64_t growth_signals_ = 0;

@@ -66,6 +66,11 @@ void check_options(const SamplerOptions& o, const Splatter& splatter, const Film
                                     std::to_string(o.sample_begin) + ", " +
                                     std::to_string(o.sample_end) + ")");
     }
+    if (o.kind == SamplerOptions::Kind::kStochastic && !o.window_start.empty()) {
+        throw std::invalid_argument(
+            "sampler option window_start (resume) needs the tiled sampler; the stochastic one "
+            "holds no per-window counts");
+    }
     if (splatter.layout().channels() != film.layout().channels()) {
         throw std::invalid_argument("splatter and film channel layouts differ");
     }
@@ -92,6 +97,8 @@ SamplerStats ImageSampler::run(const SampleSource& source, const Splatter& splat
     check_options(options, splatter, film);
     const auto t0 = std::chrono::steady_clock::now();
     const uint64_t overflows_before = film.accum().overflows();
+    windows_.clear();
+    window_samples_.clear();
     SamplerStats stats = options.kind == SamplerOptions::Kind::kTiled
                              ? run_tiled(source, splatter, film, options, hooks)
                              : run_stochastic(source, splatter, film, options, hooks);

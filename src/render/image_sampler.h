@@ -37,6 +37,11 @@ struct SamplerOptions {
     /// pixel per thread (round r, thread t: index begin + r·threads + t) with a barrier after
     /// each round, so a stopped render holds exactly [begin, begin + rounds·threads).
     bool unlimited = false;
+    /// Tiled only (resume): samples per pixel window w of make_windows(sample pixels, tile_size)
+    /// already holds in the film, counted from sample_begin; window w then renders indices
+    /// [begin + window_start[w], end). Empty = all zero. The size must match the window count
+    /// (std::invalid_argument otherwise); the stochastic sampler refuses a non-empty one.
+    std::vector<uint64_t> window_start;
 };
 
 /// Callbacks into the application. All are optional and are called from the merge thread (the
@@ -87,6 +92,14 @@ class ImageSampler {
     /// Whether run() is active. Thread-safe.
     bool running() const { return running_.load(); }
 
+    /// Tiled sampler: the render windows of the current (or last) run, in schedule order, and
+    /// the samples per pixel each holds in the film (window_start included). Only from the
+    /// merge thread — inside a hook — or after run() returned; the counts then describe exactly
+    /// the film the hook sees (a checkpoint written there resumes bit-identically). Empty for
+    /// the stochastic sampler.
+    const std::vector<IntRect>& windows() const { return windows_; }
+    const std::vector<uint64_t>& window_samples() const { return window_samples_; }
+
   private:
     SamplerStats run_tiled(const SampleSource& source, const Splatter& splatter, Film& film,
                            const SamplerOptions& options, const SamplerHooks& hooks);
@@ -97,6 +110,8 @@ class ImageSampler {
     // so control requests are served in the merge thread's order with no extra lock.
     MergeQueue merge_queue_;
     std::atomic<bool> running_{false};
+    std::vector<IntRect> windows_;          // merge thread only
+    std::vector<uint64_t> window_samples_;  // merge thread only
 };
 
 }  // namespace tessera

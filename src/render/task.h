@@ -38,6 +38,9 @@ struct Task {
     int epoch = 0;
     /// Free-form argument of control requests (a path for save, HOST:PORT for tev).
     std::string payload;
+    /// Index of `window` in the sampler's window list (tiled render/merge tasks; -1 otherwise),
+    /// so the merge thread can count what each window holds.
+    int window_index = -1;
 };
 
 }  // namespace tessera

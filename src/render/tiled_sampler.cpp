@@ -1,11 +1,14 @@
 // The tiled sampler (thesis 1.3, 2.4.3): render threads pop tasks, fill a private tile (window +
 // splatter border) and hand it to the merge thread, which folds it into the film, serves control
 // requests and hands the tile its next window from the adaptive batch schedule.
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -69,7 +72,15 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     const int channels = film.layout().channels();
     const IntRect area =
         sample_pixels_for(film.region(), film.full().intersect(splatter.image()), border);
-    const std::vector<IntRect> windows = make_windows(area, opt.tile_size);
+    windows_ = make_windows(area, opt.tile_size);
+    const std::vector<IntRect>& windows = windows_;
+    if (!opt.window_start.empty() && opt.window_start.size() != windows.size()) {
+        throw std::invalid_argument("sampler option window_start has " +
+                                    std::to_string(opt.window_start.size()) + " counts for " +
+                                    std::to_string(windows.size()) + " windows");
+    }
+    window_samples_ = opt.window_start;
+    window_samples_.resize(windows.size(), 0);
     const int tile_n = tile_count(opt.threads, opt.tile_multiplier);
     const uint64_t total_per_window = opt.unlimited ? 0 : opt.sample_end - opt.sample_begin;
     const uint64_t samples_total = opt.unlimited ? 0 : detail::area(area) * total_per_window;
@@ -89,13 +100,20 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     }
     for (const Tile& t : tiles) stats.tile_bytes += t.buf.bytes();
 
-    BatchSchedule schedule(int(windows.size()), total_per_window, opt.unlimited);
+    BatchSchedule schedule(int(windows.size()), total_per_window, opt.unlimited, window_samples_);
     RenderQueue render_q;
     detail::StopState stop;
     DropTracker drops;
     FirstError first_error;
     uint64_t in_flight = 0;
     uint64_t samples_done = 0;
+    // Progress counts what a resumed film already holds, so its ETA is about what is left.
+    uint64_t samples_before = 0;
+    for (size_t w = 0; w < windows.size(); ++w) {
+        const uint64_t have = window_samples_[w];
+        samples_before +=
+            detail::area(windows[w]) * (opt.unlimited ? have : std::min(have, total_per_window));
+    }
     bool poisoned = false;
     double busy = 0;
 
@@ -114,6 +132,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
         t.batch = item->batch;
         t.scheduled = item->scheduled;
         t.epoch = item->epoch;
+        t.window_index = item->window;
         render_q.push(std::move(t));
         ++in_flight;
     };
@@ -144,12 +163,15 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
                 drops.absorb(tile.drops);
                 ++stats.merges;
                 samples_done += detail::area(t.window) * t.batch;
+                window_samples_[size_t(t.window_index)] += t.batch;
                 // The tile is free now: hand it out before the hooks, which may be slow.
                 issue(t.tile);
                 if (hooks.on_merged) {
                     hooks.on_merged(film, t.window.expanded(border).intersect(film.region()));
                 }
-                if (hooks.on_progress) hooks.on_progress(samples_done, samples_total);
+                if (hooks.on_progress) {
+                    hooks.on_progress(samples_before + samples_done, samples_total);
+                }
             } else {
                 schedule.stop();  // a render task failed; its error is rethrown at the end
                 issue(t.tile);

@@ -338,6 +338,41 @@ private:
             SpectrumPtr I = normalised_emission(l.params, "I", scale, l.loc);
             const Vec3f from = l.params.get_point3("from", {0, 0, 0});
             scene_->add_light(std::make_shared<PointLight>(l.world_from_light.point(from), I));
+        } else if (l.type == "spot") {
+            // --- LightSource "spot": spectrum I; float scale, power (scale ·= Φ / (2π((1 − cosₛ) +
+            // (cosₛ − cosₑ)/2)) as pbrt-v4); point3 from (0,0,0), to (0,0,1); float coneangle (30),
+            // conedelta (5) in degrees.
+            float scale = l.params.get_float("scale", 1);
+            const float cone = l.params.get_float("coneangle", 30);
+            const float delta = l.params.get_float("conedelta", 5);
+            const float power = l.params.get_float("power", 0);
+            if (power > 0) {
+                const float ce = std::cos(cone * kPi / 180), cs = std::cos((cone - delta) * kPi / 180);
+                scale *= power / (2 * kPi * ((1 - cs) + (cs - ce) / 2));
+            }
+            SpectrumPtr I = normalised_emission(l.params, "I", scale, l.loc);
+            const Vec3f from = l.params.get_point3("from", {0, 0, 0});
+            const Vec3f to = l.params.get_point3("to", {0, 0, 1});
+            const Vec3f axis = l.world_from_light.vector(to - from);
+            if (!(length(axis) > 0)) throw SceneError(l.loc, "LightSource \"spot\": from and to coincide");
+            scene_->add_light(std::make_shared<SpotLight>(l.world_from_light.point(from), axis, I,
+                                                          cone, delta));
+        } else if (l.type == "distant") {
+            // --- LightSource "distant": spectrum L; float scale; float illuminance (scale ·= E: the
+            // irradiance of a surface facing the light then has Y = E); point3 from (0,0,0),
+            // to (0,0,1): light travels from `from` towards `to`.
+            float scale = l.params.get_float("scale", 1);
+            const float e = l.params.get_float("illuminance", 0);
+            if (e > 0) scale *= e;
+            SpectrumPtr E = normalised_emission(l.params, "L", scale, l.loc);
+            const Vec3f from = l.params.get_point3("from", {0, 0, 0});
+            const Vec3f to = l.params.get_point3("to", {0, 0, 1});
+            const Vec3f dir = l.world_from_light.vector(to - from);
+            if (!(length(dir) > 0)) throw SceneError(l.loc, "LightSource \"distant\": from and to coincide");
+            Scene* scene = scene_;
+            scene_->add_after_commit([scene, dir, E] {
+                scene->add_light(std::make_shared<DistantLight>(dir, E, scene->radius()));
+            });
         } else if (l.type == "infinite") {
             reject_unimplemented(l, "LightSource", {"filename", "portal"}, o_);
             float scale = l.params.get_float("scale", 1);
@@ -346,7 +381,7 @@ private:
             SpectrumPtr L = normalised_emission(l.params, "L", scale, l.loc);
             scene_->add_infinite_light(std::make_shared<UniformInfiniteLight>(L));
         } else {
-            unsupported(l, "LightSource", "point, infinite");
+            unsupported(l, "LightSource", "point, spot, distant, infinite");
         }
     }
 

@@ -3,6 +3,7 @@
 // is reported). Scenes and derivations: tests/golden/scenes/*.pbrt.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -99,4 +100,43 @@ TEST(Analytic, SpectralBandsMatchFlatRadiance) {
         e.standard_error = std::sqrt(var / 15 / 16);
         expect_within_3_sigma(e, 0.0093583085, "flat band radiance");
     }
+}
+
+namespace {
+/// Per-channel mean and standard error over seeds of the film-wide mean linear sRGB.
+std::array<Estimate, 3> rgb_over_seeds(RenderCommandOptions o, int seeds) {
+    std::array<std::vector<double>, 3> m;
+    for (int s = 0; s < seeds; ++s) {
+        o.seed = 3000 + uint64_t(s);
+        const RenderRun r = render(o);
+        const IntRect& reg = r.film->region();
+        Vec3d sum{0, 0, 0};
+        for (int y = reg.y0; y < reg.y1; ++y)
+            for (int x = reg.x0; x < reg.x1; ++x) sum += r.film->pixel_rgb(x, y);
+        sum = sum * (1.0 / (double(reg.width()) * reg.height()));
+        for (int c = 0; c < 3; ++c) m[size_t(c)].push_back(sum[c]);
+    }
+    std::array<Estimate, 3> e;
+    for (int c = 0; c < 3; ++c) {
+        const auto& v = m[size_t(c)];
+        e[size_t(c)].mean = std::accumulate(v.begin(), v.end(), 0.0) / seeds;
+        double var = 0;
+        for (double x : v) var += (x - e[size_t(c)].mean) * (x - e[size_t(c)].mean);
+        e[size_t(c)].standard_error = std::sqrt(var / (seeds - 1) / seeds);
+    }
+    return e;
+}
+}  // namespace
+
+TEST(PbrtProbe, DistantLightIlluminanceAndBlackbody) {
+    // pbrt-v4 semantics: blackbody normalised to unit luminance, illuminance scales it.
+    const auto e = rgb_over_seeds(scene("pbrt-probe-distant.pbrt", 16), 16);
+    const double want[3] = {0.54634, 0.46361, 0.41180};
+    for (int c = 0; c < 3; ++c) expect_within_3_sigma(e[size_t(c)], want[c], "distant probe rgb");
+}
+
+TEST(PbrtProbe, PointLightPowerAndBlackbody) {
+    const auto e = rgb_over_seeds(scene("pbrt-probe-point.pbrt", 16), 16);
+    const double want[3] = {0.041508, 0.039136, 0.041190};
+    for (int c = 0; c < 3; ++c) expect_within_3_sigma(e[size_t(c)], want[c], "point probe rgb");
 }

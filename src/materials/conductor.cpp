@@ -1,0 +1,101 @@
+// Conductor BRDF in the shading frame of ns. Both sides of the surface reflect (the formulas use
+// |cos θ|), as pbrt-v4's ConductorBxDF: a metal sheet is a mirror from either side.
+#include "materials/conductor.h"
+
+#include "materials/fresnel.h"
+
+namespace tessera {
+
+ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k,
+                                     TrowbridgeReitz distrib)
+    : ConductorMaterial(std::move(eta), std::move(k), nullptr, distrib) {}
+
+ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k,
+                                     SpectrumTexturePtr reflectance, TrowbridgeReitz distrib)
+    : eta_(std::move(eta)), k_(std::move(k)), reflectance_(std::move(reflectance)),
+      distrib_(distrib) {}
+
+std::shared_ptr<ConductorMaterial> ConductorMaterial::from_reflectance(
+    SpectrumTexturePtr reflectance, TrowbridgeReitz distrib) {
+    return std::shared_ptr<ConductorMaterial>(
+        new ConductorMaterial(nullptr, nullptr, std::move(reflectance), distrib));
+}
+
+SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_theta,
+                                           const SampledWavelengths& wl) const {
+    SampledSpectrum eta, k;
+    if (reflectance_) {
+        const SampledSpectrum r = reflectance_->eval(sp, wl);
+        eta = SampledSpectrum(1.0f);
+        for (int i = 0; i < kSpectrumSamples; ++i) {
+            const float ri = std::clamp(r[i], 0.0f, 0.9999f);
+            k[i] = 2 * std::sqrt(ri) / std::sqrt(1 - ri);
+        }
+    } else {
+        eta = eta_->eval(sp, wl);
+        k = k_->eval(sp, wl);
+    }
+    return fresnel_conductor(std::abs(cos_theta), eta, k);
+}
+
+SampledSpectrum ConductorMaterial::f_local(const SurfacePoint& sp, const Vec3f& wo,
+                                           const Vec3f& wi, const SampledWavelengths& wl) const {
+    if (wo.z * wi.z <= 0) return SampledSpectrum(0.0f);
+    const float cos_o = std::abs(wo.z), cos_i = std::abs(wi.z);
+    Vec3f wm = wi + wo;
+    if (length_squared(wm) == 0) return SampledSpectrum(0.0f);
+    wm = normalize(wm);
+    const SampledSpectrum F = fresnel(sp, dot(wo, wm), wl);
+    return F * (distrib_.D(wm) * distrib_.G(wo, wi) / (4 * cos_i * cos_o));
+}
+
+SampledSpectrum ConductorMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
+                                     const SampledWavelengths& wl) const {
+    if (distrib_.effectively_smooth()) return SampledSpectrum(0.0f);
+    const Frame fr = Frame::from_normal(sp.ns);
+    return f_local(sp, fr.to_local(wo), fr.to_local(wi), wl);
+}
+
+float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Vec3f& wi_w) const {
+    if (distrib_.effectively_smooth()) return 0;
+    const Frame fr = Frame::from_normal(sp.ns);
+    const Vec3f wo = fr.to_local(wo_w), wi = fr.to_local(wi_w);
+    if (wo.z * wi.z <= 0) return 0;
+    Vec3f wm = wo + wi;
+    if (length_squared(wm) == 0) return 0;
+    wm = face_forward(normalize(wm), Vec3f{0, 0, 1});
+    return distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
+}
+
+bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0,
+                               float u1, SampledWavelengths& wl, BsdfSample& out) const {
+    const Frame fr = Frame::from_normal(sp.ns);
+    const Vec3f wo = fr.to_local(wo_w);
+    if (wo.z == 0) return false;
+    out.eta = 1;
+    out.transmission = false;
+    if (distrib_.effectively_smooth()) {
+        const Vec3f wi{-wo.x, -wo.y, wo.z};
+        out.wi = fr.to_world(wi);
+        out.f = fresnel(sp, wi.z, wl) * (1 / std::abs(wi.z));
+        out.pdf = 1;
+        out.specular = true;
+        return true;
+    }
+    const Vec3f wm = distrib_.sample_wm(wo, u0, u1);
+    const Vec3f wi = reflect(wo, wm);
+    if (wo.z * wi.z <= 0) return false;
+    out.pdf = distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
+    if (!(out.pdf > 0)) return false;
+    out.wi = normalize(fr.to_world(wi));
+    out.f = f_local(sp, wo, wi, wl);
+    out.specular = false;
+    return true;
+}
+
+SampledSpectrum ConductorMaterial::albedo(const SurfacePoint& sp,
+                                          const SampledWavelengths& wl) const {
+    return fresnel(sp, 1.0f, wl);
+}
+
+}  // namespace tessera

@@ -1,0 +1,50 @@
+// pbrt-v4 "conductor": metal reflection with a complex IOR η + iκ per wavelength; a perfect
+// mirror when smooth, a Trowbridge–Reitz microfacet BRDF (visible-normal sampling) when rough.
+#pragma once
+
+#include "materials/material.h"
+#include "materials/microfacet.h"
+#include "materials/texture.h"
+
+namespace tessera {
+
+class ConductorMaterial final : public Material {
+public:
+    /// Complex IOR from eta (η) and k (κ) textures (dimensionless, per wavelength).
+    ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, TrowbridgeReitz distrib);
+    /// pbrt-v4's "reflectance" form: η = 1 and κ = 2√r / √(1 − r), r clamped to [0, 0.9999], so
+    /// that the normal-incidence reflectance equals r.
+    static std::shared_ptr<ConductorMaterial> from_reflectance(SpectrumTexturePtr reflectance,
+                                                               TrowbridgeReitz distrib);
+
+    /// Rough: D·F·G / (4 |cos θo| |cos θi|) for wo, wi on the same side of ns (either side);
+    /// 0 otherwise and for the smooth (delta) case.
+    SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
+                      const SampledWavelengths& wl) const override;
+    /// Visible-normal density converted to wi: D_wo(wm) / (4 |wo·wm|); 0 when smooth.
+    float pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const override;
+    /// Smooth: the mirror direction, f = F/|cos θ|, pdf 1, specular. Rough: reflect wo about a
+    /// visible normal drawn from (u0, u1); uc unused.
+    bool sample(const SurfacePoint& sp, const Vec3f& wo, float uc, float u0, float u1,
+                SampledWavelengths& wl, BsdfSample& out) const override;
+    bool is_specular() const override { return distrib_.effectively_smooth(); }
+    /// Normal-incidence Fresnel reflectance.
+    SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
+    std::string name() const override { return "conductor"; }
+
+    /// Per-wavelength Fresnel reflectance at |cos θ| = cos_theta for surface point sp.
+    SampledSpectrum fresnel(const SurfacePoint& sp, float cos_theta,
+                            const SampledWavelengths& wl) const;
+    const TrowbridgeReitz& distribution() const { return distrib_; }
+
+private:
+    ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, SpectrumTexturePtr reflectance,
+                      TrowbridgeReitz distrib);
+    SampledSpectrum f_local(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
+                            const SampledWavelengths& wl) const;
+
+    SpectrumTexturePtr eta_, k_, reflectance_;  // reflectance_ set ⇔ the "reflectance" form
+    TrowbridgeReitz distrib_;
+};
+
+}  // namespace tessera
