@@ -78,6 +78,10 @@ RTCRay to_rtc(const Ray& r) {
 struct EmbreeScene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    std::vector<RTCScene> prototypes;
+    RTCScene target(int prototype) const {
+        return prototype < 0 ? scene : prototypes.at(size_t(prototype));
+    }
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
@@ -92,11 +96,12 @@ EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
 }
 
 EmbreeScene::~EmbreeScene() {
+    for (RTCScene p : impl_->prototypes) rtcReleaseScene(p);
     if (impl_->scene) rtcReleaseScene(impl_->scene);
     if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh) {
+uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh, int prototype) {
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree-allocated buffers are padded as Embree requires for its 16-byte vertex loads.
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
@@ -111,18 +116,43 @@ uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh) {
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangle_count()));
     std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
     rtcCommitGeometry(g);
-    const uint32_t id = rtcAttachGeometry(impl_->scene, g);
+    const uint32_t id = rtcAttachGeometry(impl_->target(prototype), g);
     rtcReleaseGeometry(g);
     return id;
 }
 
-uint32_t EmbreeScene::add_analytic(const AnalyticShape* shape) {
+uint32_t EmbreeScene::add_analytic(const AnalyticShape* shape, int prototype) {
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, 1);
     rtcSetGeometryUserData(g, const_cast<AnalyticShape*>(shape));
     rtcSetGeometryBoundsFunction(g, bounds_callback, nullptr);
     rtcSetGeometryIntersectFunction(g, intersect_callback);
     rtcSetGeometryOccludedFunction(g, occluded_callback);
+    rtcCommitGeometry(g);
+    const uint32_t id = rtcAttachGeometry(impl_->target(prototype), g);
+    rtcReleaseGeometry(g);
+    return id;
+}
+
+int EmbreeScene::create_prototype() {
+    RTCScene p = rtcNewScene(impl_->device);
+    rtcSetSceneFlags(p, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(p, RTC_BUILD_QUALITY_HIGH);
+    impl_->prototypes.push_back(p);
+    return int(impl_->prototypes.size() - 1);
+}
+
+void EmbreeScene::commit_prototype(int prototype) { rtcCommitScene(impl_->target(prototype)); }
+
+uint32_t EmbreeScene::add_instance(int prototype, const Transform& world_from_instance) {
+    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, impl_->target(prototype));
+    rtcSetGeometryTimeStepCount(g, 1);
+    float xfm[12];
+    const auto& m = world_from_instance.matrix().m;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) xfm[4 * r + c] = float(m[r][c]);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, xfm);
     rtcCommitGeometry(g);
     const uint32_t id = rtcAttachGeometry(impl_->scene, g);
     rtcReleaseGeometry(g);
@@ -152,6 +182,7 @@ bool EmbreeScene::intersect(const Ray& r, RayHit& hit) const {
     hit.prim_id = rh.hit.primID;
     hit.u = rh.hit.u;
     hit.v = rh.hit.v;
+    hit.inst_id = rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID ? ~0u : rh.hit.instID[0];
     return true;
 }
 

@@ -22,6 +22,7 @@ struct RayHit {
     float t = kInfinity;
     uint32_t geom_id = ~0u;  ///< id returned by add_*
     uint32_t prim_id = 0;    ///< triangle index for meshes, 0 for analytic shapes
+    uint32_t inst_id = ~0u;  ///< instance id (add_instance) when the hit is inside an instance
     float u = 0, v = 0;      ///< barycentrics (meshes)
 };
 
@@ -32,10 +33,19 @@ public:
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;
 
-    /// The mesh must outlive this scene and stay unmodified (its buffers are shared with Embree).
-    uint32_t add_mesh(const TriangleMesh& mesh);
+    /// Adds a mesh to the top-level scene (prototype -1) or to a prototype (create_prototype);
+    /// returns its geometry id within that scene. The data is copied into Embree's buffers.
+    uint32_t add_mesh(const TriangleMesh& mesh, int prototype = -1);
     /// The shape must outlive this scene.
-    uint32_t add_analytic(const AnalyticShape* shape);
+    uint32_t add_analytic(const AnalyticShape* shape, int prototype = -1);
+    /// A separate BVH for an object definition, instanced with add_instance (Embree instances:
+    /// the prototype's geometry is stored once however many instances there are).
+    int create_prototype();
+    /// Builds the prototype's BVH; call after adding its geometry and before add_instance.
+    void commit_prototype(int prototype);
+    /// Places a committed prototype with an affine world-from-instance transform; returns the
+    /// instance's id (RayHit::inst_id).
+    uint32_t add_instance(int prototype, const Transform& world_from_instance);
     /// Builds the BVH; call once after all add_* and before any query.
     void commit();
     /// World bounds of everything committed (lo > hi when empty).

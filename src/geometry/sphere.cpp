@@ -1,4 +1,5 @@
-// Ray–sphere intersection in the robust form, and sphere area / solid-angle sampling.
+// Ray–sphere intersection in the robust form, full and partial spheres (pbrt-v4 clipping),
+// area and solid-angle sampling.
 #include "geometry/sphere.h"
 
 #include <cmath>
@@ -40,65 +41,85 @@ bool intersect_sphere(const Vec3f& o, const Vec3f& d, const Vec3f& c, float r, f
     return false;
 }
 
-namespace {
-
-bool is_similarity(const Transform& t, float& uniform_scale) {
-    const Vec3d ex = t.vector(Vec3d{1, 0, 0}), ey = t.vector(Vec3d{0, 1, 0}),
-                ez = t.vector(Vec3d{0, 0, 1});
-    const double lx = length(ex), ly = length(ey), lz = length(ez);
-    const double tol = 1e-9 * std::max(lx, std::max(ly, lz));
-    uniform_scale = float(lx);
-    return std::abs(lx - ly) < tol && std::abs(lx - lz) < tol && std::abs(dot(ex, ey)) < tol * lx &&
-           std::abs(dot(ex, ez)) < tol * lx && std::abs(dot(ey, ez)) < tol * lx;
-}
-
-}  // namespace
-
 SphereShape::SphereShape(const Transform& object_to_world, float radius, bool reverse)
-    : to_world_(object_to_world), to_object_(object_to_world.inverse()), radius_(radius),
-      reverse_(reverse) {
-    float s = 1;
-    similarity_ = is_similarity(to_world_, s);
-    centre_ = to_world_.point(Vec3f{0, 0, 0});
-    world_radius_ = radius_ * s;
+    : SphereShape(object_to_world, radius, -radius, radius, 360, reverse) {}
+
+SphereShape::SphereShape(const Transform& object_to_world, float radius, float zmin, float zmax,
+                         float phimax_deg, bool reverse)
+    : QuadricShape(object_to_world, reverse), radius_(radius),
+      zmin_(std::clamp(double(std::min(zmin, zmax)), -double(radius), double(radius))),
+      zmax_(std::clamp(double(std::max(zmin, zmax)), -double(radius), double(radius))),
+      phimax_(std::clamp(double(phimax_deg), 0.0, 360.0) * (M_PI / 180)) {
+    theta_zmin_ = std::acos(std::clamp(zmin_ / radius_, -1.0, 1.0));
+    theta_zmax_ = std::acos(std::clamp(zmax_ / radius_, -1.0, 1.0));
+    full_ = zmin_ <= -radius_ && zmax_ >= radius_ && phimax_deg >= 360;
+    centre_ = Vec3f(to_world_.point(Vec3d{0, 0, 0}));
+    world_radius_ = float(radius_ * scale_);
+    finish_setup();
 }
 
-float SphereShape::area() const {
-    if (similarity_) return 4 * kPi * world_radius_ * world_radius_;
-    // Ellipsoid: Knud Thomsen's approximation (relative error < 1.1%), only used for `power`.
-    const double a = length(to_world_.vector(Vec3d{radius_, 0, 0}));
-    const double b = length(to_world_.vector(Vec3d{0, radius_, 0}));
-    const double c = length(to_world_.vector(Vec3d{0, 0, radius_}));
-    const double p = 1.6075;
-    return float(4 * M_PI *
-                 std::pow((std::pow(a * b, p) + std::pow(a * c, p) + std::pow(b * c, p)) / 3, 1 / p));
-}
-
-ShapeSample SphereShape::sample_area(float u0, float u1) const {
-    const float z = 1 - 2 * u0;
-    const float rxy = safe_sqrt(1 - z * z);
-    const float phi = 2 * kPi * u1;
-    const Vec3f n_obj{rxy * std::cos(phi), rxy * std::sin(phi), z};
-    ShapeSample s;
-    s.sp = surface_at(to_world_.point(n_obj * radius_), Vec3f{0, 0, 0}, 0);
-    if (similarity_) {
-        s.pdf = 1 / area();
-    } else {
-        // Area element of an affine map: |det M| · |M^-T n|.
-        const Vec3d nw = to_world_.normal(Vec3d(n_obj));
-        const auto& m = to_world_.matrix().m;
-        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        s.pdf = float(1.0 / (4 * M_PI * radius_ * radius_ * std::abs(det) * length(nw)));
+bool SphereShape::intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
+                                  double& t) const {
+    double t0, t1;
+    if (!centred_sphere_roots(o, d, radius_, t0, t1)) return false;
+    for (const double r : {t0, t1}) {
+        if (r <= tmin || r >= tmax) continue;
+        if (!full_) {
+            // pbrt-v4: test the clipped ranges on the reprojected hit, only where they clip,
+            // and go on to the far root when the near one is cut away.
+            Vec3d p = o + d * r;
+            p = p * (radius_ / length(p));
+            if ((zmin_ > -radius_ && p.z < zmin_) || (zmax_ < radius_ && p.z > zmax_)) continue;
+            if (phimax_ < 2 * M_PI && azimuth(p) > phimax_) continue;
+        }
+        t = r;
+        return true;
     }
-    return s;
+    return false;
+}
+
+bool SphereShape::intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax,
+                            float& t) const {
+    // A full sphere under a similarity is a world-space sphere: solve there, in float.
+    if (full_ && similarity_) return intersect_sphere(o, d, centre_, world_radius_, tmin, tmax, t);
+    return QuadricShape::intersect(o, d, tmin, tmax, t);
+}
+
+QuadricShape::Local SphereShape::local_at(const Vec3d& p) const {
+    Local l;
+    const double len = length(p);
+    l.p = len > 0 ? p * (radius_ / len) : Vec3d{0, 0, radius_};
+    l.n = l.p;
+    const double theta = std::acos(std::clamp(l.p.z / radius_, -1.0, 1.0));
+    l.uv = {float(azimuth(l.p) / phimax_),
+            float((theta - theta_zmin_) / (theta_zmax_ - theta_zmin_))};
+    return l;
+}
+
+Vec3d SphereShape::sample_local(double u0, double u1) const {
+    // Archimedes: the area between two heights is proportional to their difference.
+    const double z = zmax_ - u0 * (zmax_ - zmin_);
+    const double rxy = std::sqrt(std::max(0.0, radius_ * radius_ - z * z));
+    const double phi = u1 * phimax_;
+    return {rxy * std::cos(phi), rxy * std::sin(phi), z};
+}
+
+double SphereShape::local_area() const { return phimax_ * radius_ * (zmax_ - zmin_); }
+
+void SphereShape::local_bounds(Vec3d& lo, Vec3d& hi) const {
+    lo = {-radius_, -radius_, zmin_};
+    hi = {radius_, radius_, zmax_};
+}
+
+bool SphereShape::cone_case(const Vec3f& ref) const {
+    return full_ && similarity_ &&
+           length_squared(ref - centre_) > world_radius_ * world_radius_ * 1.0001f;
 }
 
 bool SphereShape::sample_solid_angle(const Vec3f& ref, float u0, float u1, ShapeSample& out) const {
+    if (!cone_case(ref)) return Shape::sample_solid_angle(ref, u0, u1, out);
     const float dc2 = length_squared(ref - centre_);
     const float r2 = world_radius_ * world_radius_;
-    if (!similarity_ || dc2 <= r2 * 1.0001f) return Shape::sample_solid_angle(ref, u0, u1, out);
     const float dc = std::sqrt(dc2);
     const float sin2_max = r2 / dc2;
     const float cos_max = safe_sqrt(1 - sin2_max);
@@ -121,56 +142,12 @@ bool SphereShape::sample_solid_angle(const Vec3f& ref, float u0, float u1, Shape
 }
 
 float SphereShape::pdf_solid_angle(const Vec3f& ref, const SurfacePoint& on) const {
+    if (!cone_case(ref)) return QuadricShape::pdf_solid_angle(ref, on);
     const float dc2 = length_squared(ref - centre_);
     const float r2 = world_radius_ * world_radius_;
-    if (!similarity_ || dc2 <= r2 * 1.0001f) return Shape::pdf_solid_angle(ref, on);
     const float sin2_max = r2 / dc2;
     const float cos_max = safe_sqrt(1 - sin2_max);
     return 1 / (2 * kPi * (sin2_max / (1 + cos_max)));
-}
-
-void SphereShape::bounds(Vec3f& lo, Vec3f& hi) const {
-    lo = Vec3f{kInfinity, kInfinity, kInfinity};
-    hi = -lo;
-    for (int i = 0; i < 8; ++i) {
-        const Vec3f c{(i & 1) ? radius_ : -radius_, (i & 2) ? radius_ : -radius_,
-                      (i & 4) ? radius_ : -radius_};
-        const Vec3f w = to_world_.point(c);
-        for (int k = 0; k < 3; ++k) {
-            lo[k] = std::min(lo[k], w[k]);
-            hi[k] = std::max(hi[k], w[k]);
-        }
-    }
-    // Float rounding of the transform: pad by a relative epsilon so no hit is culled.
-    for (int k = 0; k < 3; ++k) {
-        const float pad = 1e-5f * std::max(1.0f, std::max(std::abs(lo[k]), std::abs(hi[k])));
-        lo[k] -= pad;
-        hi[k] += pad;
-    }
-}
-
-bool SphereShape::intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax,
-                            float& t) const {
-    if (similarity_) return intersect_sphere(o, d, centre_, world_radius_, tmin, tmax, t);
-    // The affine map keeps the ray parameter, so t found in object space is the world t.
-    const Vec3f oo = to_object_.point(o), dd = to_object_.vector(d);
-    return intersect_sphere(oo, dd, Vec3f{0, 0, 0}, radius_, tmin, tmax, t);
-}
-
-SurfacePoint SphereShape::surface_at(const Vec3f& o, const Vec3f& d, float t) const {
-    Vec3d p_obj = to_object_.point(Vec3d(o + d * t));
-    const double len = length(p_obj);
-    p_obj = len > 0 ? p_obj * (double(radius_) / len) : Vec3d{0, 0, double(radius_)};
-    SurfacePoint sp;
-    sp.p = Vec3f(to_world_.point(p_obj));
-    Vec3f n = Vec3f(normalize(to_world_.normal(p_obj)));
-    if (reverse_) n = -n;
-    sp.ng = sp.ns = n;
-    double phi = std::atan2(p_obj.y, p_obj.x);
-    if (phi < 0) phi += 2 * M_PI;
-    const double theta = std::acos(std::clamp(p_obj.z / radius_, -1.0, 1.0));
-    sp.uv = {float(phi / (2 * M_PI)), float(1 - theta / M_PI)};
-    return sp;
 }
 
 }  // namespace tessera

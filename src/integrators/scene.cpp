@@ -25,6 +25,7 @@ void Scene::add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr em
         }
     }
     triangles_ += m->triangle_count();
+    instanced_triangles_ += m->triangle_count();
     const uint32_t id = accel_.add_mesh(*m);
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id] = std::move(g);
@@ -46,6 +47,55 @@ void Scene::add_shape(std::unique_ptr<AnalyticShape> shape, const Material* mate
     const uint32_t id = accel_.add_analytic(s);
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id] = std::move(g);
+}
+
+int Scene::create_prototype() {
+    prototypes_.emplace_back();
+    const int id = accel_.create_prototype();
+    if (id != int(prototypes_.size()) - 1) throw std::logic_error("prototype ids out of step");
+    return id;
+}
+
+void Scene::add_prototype_mesh(int prototype, TriangleMesh mesh, const Material* material,
+                               const std::string& name) {
+    meshes_.push_back(std::make_unique<TriangleMesh>(std::move(mesh)));
+    Geometry g;
+    g.mesh = meshes_.back().get();
+    g.material = material;
+    g.name = name;
+    triangles_ += g.mesh->triangle_count();
+    const uint32_t id = accel_.add_mesh(*g.mesh, prototype);
+    auto& geoms = prototypes_.at(size_t(prototype));
+    if (geoms.size() <= id) geoms.resize(id + 1);
+    geoms[id] = std::move(g);
+}
+
+void Scene::add_prototype_shape(int prototype, std::unique_ptr<AnalyticShape> shape,
+                                const Material* material, const std::string& name) {
+    shapes_.push_back(std::move(shape));
+    Geometry g;
+    g.shape = shapes_.back().get();
+    g.material = material;
+    g.name = name;
+    const uint32_t id = accel_.add_analytic(g.shape, prototype);
+    auto& geoms = prototypes_.at(size_t(prototype));
+    if (geoms.size() <= id) geoms.resize(id + 1);
+    geoms[id] = std::move(g);
+}
+
+void Scene::add_instance(int prototype, const Transform& world_from_instance) {
+    if (prototype_committed_.size() < prototypes_.size()) prototype_committed_.resize(prototypes_.size());
+    if (!prototype_committed_[size_t(prototype)]) {
+        accel_.commit_prototype(prototype);
+        prototype_committed_[size_t(prototype)] = true;
+    }
+    const uint32_t id = accel_.add_instance(prototype, world_from_instance);
+    if (instances_.size() <= id) instances_.resize(id + 1);
+    instances_[id] = {prototype, world_from_instance, world_from_instance.inverse()};
+    // Keep geometries_ indexable by every top-level id.
+    if (geometries_.size() <= id) geometries_.resize(id + 1);
+    for (const auto& g : prototypes_[size_t(prototype)])
+        if (g.mesh) instanced_triangles_ += g.mesh->triangle_count();
 }
 
 const Material* Scene::add_material(MaterialPtr m) {
@@ -84,6 +134,30 @@ void Scene::commit() {
 bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
     RayHit rh;
     if (!accel_.intersect(ray, rh)) return false;
+    if (rh.inst_id != ~0u) {
+        // Shade in instance space, then move the point and normals to world space (normals by
+        // the inverse transpose: they stay outward under mirroring transforms).
+        const Instance& inst = instances_[rh.inst_id];
+        const Geometry& g = prototypes_[size_t(inst.prototype)][rh.geom_id];
+        hit.t = rh.t;
+        hit.geom_id = rh.geom_id;
+        hit.prim_id = rh.prim_id;
+        hit.material = g.material;
+        hit.shape_name = &g.name;
+        hit.light = nullptr;
+        SurfacePoint sp;
+        if (g.mesh) {
+            sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
+        } else {
+            sp = g.shape->surface_at(inst.instance_from_world.point(ray.o),
+                                     inst.instance_from_world.vector(ray.d), rh.t);
+        }
+        hit.sp.p = inst.world_from_instance.point(sp.p);
+        hit.sp.ng = normalize(inst.world_from_instance.normal(sp.ng));
+        hit.sp.ns = normalize(inst.world_from_instance.normal(sp.ns));
+        hit.sp.uv = sp.uv;
+        return true;
+    }
     const Geometry& g = geometries_[rh.geom_id];
     hit.t = rh.t;
     hit.geom_id = rh.geom_id;

@@ -50,6 +50,14 @@ public:
                   const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle = {});
     void add_shape(std::unique_ptr<AnalyticShape> shape, const Material* material,
                    SpectrumPtr emission, bool two_sided, const std::string& name);
+    /// Object instancing: geometry added with a prototype index lives in that prototype's BVH
+    /// (in instance space); add_instance places it. Prototypes cannot hold emitters.
+    int create_prototype();
+    void add_prototype_mesh(int prototype, TriangleMesh mesh, const Material* material,
+                            const std::string& name);
+    void add_prototype_shape(int prototype, std::unique_ptr<AnalyticShape> shape,
+                             const Material* material, const std::string& name);
+    void add_instance(int prototype, const Transform& world_from_instance);
     const Material* add_material(MaterialPtr m);
     void add_light(LightPtr light);
     void add_infinite_light(std::shared_ptr<const InfiniteLight> light);
@@ -68,6 +76,8 @@ public:
     const std::vector<const Light*>& all_lights() const { return all_lights_; }
     size_t light_count() const { return all_lights_.size(); }
     size_t triangle_count() const { return triangles_; }
+    /// Triangles as rendered, counting every instance's copy.
+    size_t instanced_triangle_count() const { return instanced_triangles_; }
 
 private:
     struct Geometry {
@@ -86,6 +96,14 @@ private:
     std::vector<const Light*> all_lights_;
     std::vector<std::shared_ptr<const InfiniteLight>> infinite_;
     std::vector<Geometry> geometries_;  ///< indexed by Embree geom id
+    std::vector<std::vector<Geometry>> prototypes_;  ///< per prototype, by its geom ids
+    struct Instance {
+        int prototype = 0;
+        Transform world_from_instance, instance_from_world;
+    };
+    std::vector<Instance> instances_;  ///< indexed by Embree instance (top-level geom) id
+    size_t instanced_triangles_ = 0;
+    std::vector<bool> prototype_committed_;
     std::unique_ptr<PerspectiveCamera> camera_;
     std::unique_ptr<PowerLightSampler> light_sampler_;
     size_t triangles_ = 0;

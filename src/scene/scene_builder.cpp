@@ -69,10 +69,23 @@ public:
             std::make_shared<ConstantSpectrumTexture>(std::make_shared<ConstantSpectrum>(0.5f))));
         for (auto& m : desc_.materials) materials_.push_back(make_material(m));
         for (auto& s : desc_.shapes) add_shape(s, Transform());
+        // Object instancing with Embree instances: each object definition is built once in its
+        // own BVH; an instance stores only its transform.
+        std::vector<int> prototype(desc_.objects.size(), -1);
         for (auto& inst : desc_.instances) {
-            // Instances are flattened for now: each instance adds world-space copies.
-            for (auto& s : desc_.objects[size_t(inst.object_index)].shapes)
-                add_shape(s, inst.world_from_instance);
+            int& p = prototype[size_t(inst.object_index)];
+            if (p < 0) {
+                p = scene_->create_prototype();
+                for (auto& s : desc_.objects[size_t(inst.object_index)].shapes) {
+                    if (s.area_light)
+                        throw SceneError(s.area_light->loc,
+                                         "AreaLightSource inside ObjectBegin \"" +
+                                             desc_.objects[size_t(inst.object_index)].name +
+                                             "\": emitters cannot be instanced (as in pbrt-v4)");
+                    add_shape(s, Transform(), p);
+                }
+            }
+            scene_->add_instance(p, inst.world_from_instance);
         }
         for (auto& l : desc_.lights) add_light(l);
         report_unused();
@@ -266,7 +279,8 @@ private:
         return std::make_shared<ScaledSpectrum>(e.Le, k);
     }
 
-    void add_shape(ShapeEntity& s, const Transform& instance) {
+    /// Adds a shape to the top-level scene, or to prototype `proto` (>= 0) in instance space.
+    void add_shape(ShapeEntity& s, const Transform& instance, int proto = -1) {
         const Transform to_world = instance * s.world_from_object;
         const Material* mat = material_for(s);
         const auto em = emission(s);
@@ -279,6 +293,10 @@ private:
             reject_unimplemented(s, "Shape", {"zmin", "zmax", "phimax"}, o_);
             auto shape = std::make_unique<SphereShape>(to_world, radius,
                                                        reverse != to_world.swaps_handedness());
+            if (proto >= 0) {
+                scene_->add_prototype_shape(proto, std::move(shape), mat, name);
+                return;
+            }
             SpectrumPtr le;
             if (em) le = power_scaled(*em, shape->area());
             scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name);
@@ -304,10 +322,12 @@ private:
             } catch (const std::invalid_argument& e) {
                 throw SceneError(s.loc, std::string("Shape \"trianglemesh\": ") + e.what());
             }
+            if (proto >= 0) {
+                scene_->add_prototype_mesh(proto, std::move(mesh), mat, name);
+                return;
+            }
             std::function<SpectrumPtr(uint32_t)> per_tri;
             if (em && em->power > 0) {
-                const TriangleMesh* mp = nullptr;  // areas are computed from the final mesh
-                (void)mp;
                 std::vector<float> areas;
                 for (uint32_t t = 0; t < mesh.triangle_count(); ++t) areas.push_back(mesh.triangle_area(t));
                 const Emission e = *em;

@@ -18,3 +18,8 @@ add_test(NAME cli.render_merge_equalities
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tessera>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(cli.render_merge_equalities PROPERTIES LABELS golden)
+
+add_test(NAME golden.instancing_matches_flat
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/instancing_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/instancing)
+set_tests_properties(golden.instancing_matches_flat PROPERTIES LABELS golden)

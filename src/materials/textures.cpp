@@ -1,0 +1,245 @@
+// Checkerboard and image textures; image files are read with OpenImageIO and their colours
+// fitted to sigmoid spectra through a quantised palette (see ImageSpectrumTexture).
+#include "materials/textures.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "spectral/rgb_spectrum.h"
+
+namespace tessera {
+
+namespace {
+
+float srgb_to_linear(float v) {
+    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+float linear_to_srgb(float v) {
+    return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+}
+
+// s(x) = ½ + x / (2√(1+x²)), saturating to exactly 0 / 1 at ∓∞ (black and white texels).
+double sigmoid(double x) {
+    if (std::isinf(x)) return x > 0 ? 1.0 : 0.0;
+    return 0.5 + x / (2.0 * std::sqrt(1.0 + x * x));
+}
+
+int positive_mod(int a, int b) {
+    const int m = a % b;
+    return m < 0 ? m + b : m;
+}
+
+}  // namespace
+
+SampledSpectrum CheckerboardTexture::eval(const SurfacePoint& sp,
+                                          const SampledWavelengths& wl) const {
+    const Vec2f st = map_.map(sp.uv);
+    const auto parity = (std::int64_t(std::floor(st.x)) + std::int64_t(std::floor(st.y))) & 1;
+    return parity == 0 ? tex1_->eval(sp, wl) : tex2_->eval(sp, wl);
+}
+
+std::optional<WrapMode> parse_wrap_mode(const std::string& s) {
+    if (s == "repeat") return WrapMode::kRepeat;
+    if (s == "black") return WrapMode::kBlack;
+    if (s == "clamp") return WrapMode::kClamp;
+    return std::nullopt;
+}
+
+std::optional<ColorEncoding> ColorEncoding::parse(const std::string& s) {
+    ColorEncoding e;
+    if (s == "sRGB") {
+        e.kind = Kind::kSrgb;
+    } else if (s == "linear") {
+        e.kind = Kind::kLinear;
+    } else if (s.rfind("gamma ", 0) == 0) {
+        try {
+            size_t used = 0;
+            e.gamma = std::stof(s.substr(6), &used);
+            if (used != s.size() - 6 || !(e.gamma > 0)) return std::nullopt;
+        } catch (const std::exception&) {
+            return std::nullopt;
+        }
+        e.kind = Kind::kGamma;
+    } else {
+        return std::nullopt;
+    }
+    return e;
+}
+
+float ColorEncoding::to_linear(float v) const {
+    switch (kind) {
+        case Kind::kLinear: return v;
+        case Kind::kSrgb: return srgb_to_linear(v);
+        case Kind::kGamma: return std::pow(std::max(0.0f, v), gamma);
+    }
+    return v;
+}
+
+RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
+    const OIIO::ImageSpec spec = in->spec();
+    const int nc = spec.nchannels;
+    if (spec.width <= 0 || spec.height <= 0 || nc <= 0)
+        throw std::runtime_error("image '" + path + "' is empty");
+    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, px.data()))
+        throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
+    in->close();
+    // Integer formats hold encoded code values (OIIO normalises them to [0, 1]); float formats
+    // are scene-linear already.
+    const bool decode = !spec.format.is_floating_point();
+    RgbImage img;
+    img.width = spec.width;
+    img.height = spec.height;
+    img.rgb.resize(size_t(img.width) * size_t(img.height) * 3);
+    for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i) {
+        const float* p = &px[i * size_t(nc)];
+        for (int c = 0; c < 3; ++c) {
+            const float v = nc >= 3 ? p[c] : p[0];
+            img.rgb[3 * i + size_t(c)] = decode ? encoding.to_linear(v) : v;
+        }
+    }
+    return img;
+}
+
+ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& opt)
+    : w_(image.width), h_(image.height), opt_(opt) {
+    if (w_ <= 0 || h_ <= 0 || image.rgb.size() != size_t(w_) * size_t(h_) * 3)
+        throw std::invalid_argument("ImageSpectrumTexture: malformed image");
+    const size_t n = size_t(w_) * size_t(h_);
+    rgb_.resize(n * 3);
+    for (size_t i = 0; i < n * 3; ++i) {
+        float v = image.rgb[i] * opt.scale;
+        if (opt.invert) v = std::max(0.0f, 1 - v);
+        rgb_[i] = v;
+    }
+    // The colour each texel's spectrum is fitted to: clamped albedo, or rgb/(2m) for unbounded
+    // spectra (pbrt-v4's RGBUnboundedSpectrum), whose factor 2m stays exact per texel.
+    std::vector<float> target(n * 3);
+    if (opt.unbounded) texel_scale_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        float* t = &target[3 * i];
+        const float* c = &rgb_[3 * i];
+        if (opt.unbounded) {
+            const float m = std::max({c[0], c[1], c[2], 0.0f});
+            texel_scale_[i] = 2 * m;
+            for (int k = 0; k < 3; ++k) t[k] = m > 0 ? std::max(0.0f, c[k]) / (2 * m) : 0.0f;
+        } else {
+            for (int k = 0; k < 3; ++k) t[k] = std::clamp(c[k], 0.0f, 1.0f);
+        }
+    }
+    auto key_of = [&](size_t i, int bits) {
+        const float levels = float((1 << bits) - 1);
+        std::uint32_t key = 0;
+        for (int k = 0; k < 3; ++k) {
+            const float q = std::round(linear_to_srgb(target[3 * i + size_t(k)]) * levels);
+            key = (key << 8) | std::uint32_t(std::clamp(q, 0.0f, levels));
+        }
+        return key;
+    };
+    for (bits_ = 8; bits_ > 4; --bits_) {
+        std::unordered_set<std::uint32_t> seen;
+        bool fits = true;
+        for (size_t i = 0; i < n && fits; ++i) {
+            seen.insert(key_of(i, bits_));
+            fits = seen.size() <= kMaxPalette;
+        }
+        if (fits) break;
+    }
+    std::unordered_map<std::uint32_t, std::uint32_t> slot;
+    index_.resize(n);
+    const float levels = float((1 << bits_) - 1);
+    for (size_t i = 0; i < n; ++i) {
+        const std::uint32_t key = key_of(i, bits_);
+        auto [it, inserted] = slot.try_emplace(key, std::uint32_t(palette_.size()));
+        if (inserted) {
+            Vec3d c;
+            for (int k = 0; k < 3; ++k) {
+                const float q = float((key >> (8 * (2 - k))) & 0xffu);
+                c[k] = std::clamp(double(srgb_to_linear(q / levels)), 0.0, 1.0);
+            }
+            palette_.push_back(fit_rgb_sigmoid(c));
+        }
+        index_[i] = it->second;
+    }
+}
+
+bool ImageSpectrumTexture::wrap(int& x, int& y) const {
+    switch (opt_.wrap) {
+        case WrapMode::kRepeat:
+            x = positive_mod(x, w_);
+            y = positive_mod(y, h_);
+            return true;
+        case WrapMode::kClamp:
+            x = std::clamp(x, 0, w_ - 1);
+            y = std::clamp(y, 0, h_ - 1);
+            return true;
+        case WrapMode::kBlack:
+            return x >= 0 && x < w_ && y >= 0 && y < h_;
+    }
+    return false;
+}
+
+int ImageSpectrumTexture::footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4],
+                                    float (&ws)[4]) const {
+    const Vec2f st = opt_.mapping.map(uv);
+    // pbrt-v4 flips t so that v = 0 is the bottom row of the image.
+    const float s = st.x, t = 1 - st.y;
+    if (!opt_.bilinear) {
+        xs[0] = int(std::floor(s * float(w_)));
+        ys[0] = int(std::floor(t * float(h_)));
+        ws[0] = 1;
+        return 1;
+    }
+    const float x = s * float(w_) - 0.5f, y = t * float(h_) - 0.5f;
+    const float fx = std::floor(x), fy = std::floor(y);
+    const float dx = x - fx, dy = y - fy;
+    const int x0 = int(fx), y0 = int(fy);
+    const int ox[4] = {0, 1, 0, 1}, oy[4] = {0, 0, 1, 1};
+    const float w[4] = {(1 - dx) * (1 - dy), dx * (1 - dy), (1 - dx) * dy, dx * dy};
+    for (int i = 0; i < 4; ++i) {
+        xs[i] = x0 + ox[i];
+        ys[i] = y0 + oy[i];
+        ws[i] = w[i];
+    }
+    return 4;
+}
+
+SampledSpectrum ImageSpectrumTexture::eval(const SurfacePoint& sp,
+                                           const SampledWavelengths& wl) const {
+    int xs[4], ys[4];
+    float ws[4];
+    const int n = footprint(sp.uv, xs, ys, ws);
+    SampledSpectrum r(0.0f);
+    for (int i = 0; i < n; ++i) {
+        if (ws[i] == 0 || !wrap(xs[i], ys[i])) continue;
+        const size_t t = size_t(ys[i]) * size_t(w_) + size_t(xs[i]);
+        const auto& c = palette_[index_[t]];
+        const float scale = ws[i] * (opt_.unbounded ? texel_scale_[t] : 1.0f);
+        for (int k = 0; k < kSpectrumSamples; ++k) {
+            const double l = wl.lambda[size_t(k)];
+            r[k] += scale * float(sigmoid((c[0] * l + c[1]) * l + c[2]));
+        }
+    }
+    return r;
+}
+
+Vec3f ImageSpectrumTexture::rgb(const Vec2f& uv) const {
+    int xs[4], ys[4];
+    float ws[4];
+    const int n = footprint(uv, xs, ys, ws);
+    Vec3f r{0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+        if (ws[i] == 0 || !wrap(xs[i], ys[i])) continue;
+        const float* p = &rgb_[3 * (size_t(ys[i]) * size_t(w_) + size_t(xs[i]))];
+        r += Vec3f{p[0], p[1], p[2]} * ws[i];
+    }
+    return r;
+}
+
+}  // namespace tessera

@@ -1,0 +1,113 @@
+// Procedural and image textures behind SpectrumTexture: pbrt-v4's uv mapping, "checkerboard"
+// (2D) and "imagemap" (OpenImageIO files, bilinear lookups, RGB texels as sigmoid spectra).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "materials/texture.h"
+
+namespace tessera {
+
+/// pbrt-v4's UVMapping: (s, t) = (su·u + du, sv·v + dv).
+struct UVMapping {
+    float su = 1, sv = 1, du = 0, dv = 0;
+    Vec2f map(const Vec2f& uv) const { return {su * uv.x + du, sv * uv.y + dv}; }
+};
+
+/// 2D checkerboard: tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where odd. Point-sampled (Tessera has no
+/// ray differentials, so pbrt-v4's box-filtered edges reduce to this at zero footprint).
+class CheckerboardTexture final : public SpectrumTexture {
+public:
+    CheckerboardTexture(UVMapping mapping, SpectrumTexturePtr tex1, SpectrumTexturePtr tex2)
+        : map_(mapping), tex1_(std::move(tex1)), tex2_(std::move(tex2)) {}
+    SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
+
+private:
+    UVMapping map_;
+    SpectrumTexturePtr tex1_, tex2_;
+};
+
+enum class WrapMode { kRepeat, kBlack, kClamp };
+/// "repeat" | "black" | "clamp" (pbrt-v4's names); nullopt otherwise.
+std::optional<WrapMode> parse_wrap_mode(const std::string& s);
+
+/// How integer pixel values decode to linear: "sRGB", "linear" or "gamma G" (pbrt-v4's names).
+struct ColorEncoding {
+    enum class Kind { kLinear, kSrgb, kGamma } kind = Kind::kSrgb;
+    float gamma = 1;
+    /// nullopt when s is not one of the forms above.
+    static std::optional<ColorEncoding> parse(const std::string& s);
+    /// v ∈ [0, 1] (the code value / max code) → linear.
+    float to_linear(float v) const;
+};
+
+/// Linear RGB texels, row-major, row 0 = the top row of the file.
+struct RgbImage {
+    int width = 0, height = 0;
+    std::vector<float> rgb;  ///< 3 floats per texel
+    Vec3f texel(int x, int y) const {
+        const float* p = &rgb[3 * (size_t(y) * size_t(width) + size_t(x))];
+        return {p[0], p[1], p[2]};
+    }
+};
+
+/// Reads any file OpenImageIO knows. Integer formats (8/16-bit) are decoded with `encoding`;
+/// floating-point formats are taken as linear. One channel (or grey + alpha) becomes grey;
+/// otherwise the first three channels are R, G, B (alpha ignored). Throws std::runtime_error
+/// naming the file when it cannot be read.
+RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding);
+
+struct ImageTextureOptions {
+    UVMapping mapping;
+    WrapMode wrap = WrapMode::kRepeat;
+    bool bilinear = true;   ///< false: nearest texel ("point")
+    float scale = 1;        ///< texel RGB multiplier, applied before invert
+    bool invert = false;    ///< rgb → max(0, 1 − rgb)
+    bool unbounded = false; ///< RGBUnboundedSpectrum (e.g. eta) instead of clamped albedo
+};
+
+/// pbrt-v4 "imagemap" with spectral texels. Lookup point (s, 1 − t) in texel units (centres at
+/// half-integers, as pbrt's Bilerp), so uv (0, 0) is the image's bottom-left corner.
+///
+/// RGB → spectrum. Each texel's colour is turned into Jakob–Hanika sigmoid coefficients once at
+/// load time; a lookup evaluates the (up to four) texel spectra at the path's wavelengths and
+/// interpolates the spectral VALUES bilinearly (linear in reflectance, and exact for black and
+/// white, whose coefficients are ±∞ and cannot be interpolated). Fitting costs ≈ 0.25 ms per
+/// colour, so colours are fitted through a quantised palette: components are quantised in
+/// sRGB-encoded space (perceptually even steps) at the highest precision, 8 bits down to 4,
+/// whose palette has at most kMaxPalette distinct colours. 8-bit sRGB files with ≤ 8192
+/// distinct colours are thus exact; photographs lose at most half a quantisation step (5 or 4
+/// bits: ≤ 1/62 or 1/30 in encoded units), and load time stays bounded (≈ 2 s at worst).
+class ImageSpectrumTexture final : public SpectrumTexture {
+public:
+    static constexpr size_t kMaxPalette = 8192;
+
+    ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& options);
+    /// Bilinear (or nearest) spectral value at sp.uv; thread-safe.
+    SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
+    /// Bilinear linear RGB at uv after scale/invert (before clamping and quantisation).
+    Vec3f rgb(const Vec2f& uv) const;
+    int quantisation_bits() const { return bits_; }
+    size_t palette_size() const { return palette_.size(); }
+    int width() const { return w_; }
+    int height() const { return h_; }
+
+private:
+    /// Texel (x, y) after wrapping; false when it lies outside under WrapMode::kBlack.
+    bool wrap(int& x, int& y) const;
+    /// The lookup's texels and weights (up to 4); returns how many.
+    int footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4], float (&ws)[4]) const;
+
+    int w_ = 0, h_ = 0, bits_ = 8;
+    ImageTextureOptions opt_;
+    std::vector<float> rgb_;                     // processed texels (scale, invert), 3 per texel
+    std::vector<std::uint32_t> index_;           // texel → palette entry
+    std::vector<float> texel_scale_;             // unbounded only: 2·max component per texel
+    std::vector<std::array<double, 3>> palette_; // sigmoid coefficients, λ in nm
+};
+
+}  // namespace tessera

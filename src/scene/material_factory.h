@@ -1,0 +1,42 @@
+// Builds materials and textures from pbrt-v4 "Material"/"MakeNamedMaterial" and "Texture"
+// directives (parameters documented at the top of material_factory.cpp).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "materials/material.h"
+#include "materials/texture.h"
+#include "scene/params.h"
+#include "scene/scene_desc.h"
+
+namespace tessera {
+
+/// Resolves a "texture" parameter's value (a texture name) to the spectrum texture it names;
+/// throws SceneError at `where` (or returns nullptr, which the factory reports there) when no
+/// spectrum texture has that name. Supplied by the scene builder.
+using TextureLookup =
+    std::function<SpectrumTexturePtr(const std::string& name, const FileLoc& where)>;
+
+/// The material `type` with parameters `params` ("diffuse", "dielectric", "conductor").
+/// Throws SceneError: at `loc` for an unknown or unsupported type (listing the supported ones),
+/// at the parameter for a bad value. Marks every parameter it reads as used. Single-threaded
+/// (ParamDict lookups write use flags); the returned material is immutable and thread-safe.
+MaterialPtr make_material(const std::string& type, const ParamDict& params,
+                          const TextureLookup& textures, const FileLoc& loc);
+
+/// A spectrum texture for a Texture directive of class "constant", "checkerboard" or
+/// "imagemap" (value_type "spectrum" or "float"; a float texture becomes a grey spectrum).
+/// `textures` resolves nested "texture tex1/tex2" references (may be empty: then they are an
+/// error); `type` says how rgb values become spectra (albedo: clamped/validated to [0, 1]).
+/// Image files are read relative to the directory of the file that holds "filename".
+/// Throws SceneError at tex.loc or the offending parameter.
+SpectrumTexturePtr make_spectrum_texture(const TextureEntity& tex,
+                                         const TextureLookup& textures = {},
+                                         SpectrumType type = SpectrumType::kAlbedo);
+
+/// Material types make_material accepts (for messages and docs).
+std::vector<std::string> supported_material_types();
+
+}  // namespace tessera
