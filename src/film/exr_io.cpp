@@ -60,7 +60,10 @@ std::string spectral_channel_name(float lambda_nm) {
     return buf;
 }
 
-FilmReadout film_readout(const Film& film, bool xyz) {
+namespace {
+
+/// Readout of rows [y0, y1) of the region (all columns).
+FilmReadout readout_rows(const Film& film, bool xyz, int y0, int y1) {
     const FilmLayout& l = film.layout();
     const bool spectral = l.mode == FilmLayout::Mode::kSpectral;
     FilmReadout r;
@@ -72,13 +75,13 @@ FilmReadout film_readout(const Film& film, bool xyz) {
     r.channels.insert(r.channels.end(), {"R", "G", "B", "W"});
     const IntRect& reg = film.region();
     r.width = reg.width();
-    r.height = reg.height();
+    r.height = y1 - y0;
     const size_t nc = r.channels.size();
     r.pixels.resize(size_t(r.width) * r.height * nc);
     std::vector<double> v(l.value_channels());
-    for (int y = reg.y0; y < reg.y1; ++y) {
+    for (int y = y0; y < y1; ++y) {
         for (int x = reg.x0; x < reg.x1; ++x) {
-            float* out = &r.pixels[(size_t(y - reg.y0) * r.width + (x - reg.x0)) * nc];
+            float* out = &r.pixels[(size_t(y - y0) * r.width + (x - reg.x0)) * nc];
             size_t k = 0;
             if (spectral) {
                 film.pixel_values(x, y, v.data());
@@ -96,8 +99,13 @@ FilmReadout film_readout(const Film& film, bool xyz) {
     return r;
 }
 
+}  // namespace
+
+FilmReadout film_readout(const Film& film, bool xyz) {
+    return readout_rows(film, xyz, film.region().y0, film.region().y1);
+}
+
 void write_exr(const std::string& path, const Film& film, const ExrOptions& options) {
-    const FilmReadout r = film_readout(film, options.xyz);
     const IntRect& reg = film.region();
     const FilmLayout& l = film.layout();
     const std::string tmp = path + ".tmp";
@@ -127,24 +135,32 @@ void write_exr(const std::string& path, const Film& film, const ExrOptions& opti
         for (const auto& [k, v] : options.attributes) put(k, v);
 
         const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
-        const size_t nc = r.channels.size();
-        std::vector<half> halves;
-        const char* base = reinterpret_cast<const char*>(r.pixels.data());
-        size_t elem = sizeof(float);
-        if (options.half) {
-            halves.assign(r.pixels.begin(), r.pixels.end());
-            base = reinterpret_cast<const char*>(halves.data());
-            elem = sizeof(half);
-        }
-        Imf::FrameBuffer fb;
-        for (size_t c = 0; c < nc; ++c) {
-            header.channels().insert(r.channels[c], Imf::Channel(type));
-            fb.insert(r.channels[c], Imf::Slice::Make(type, base + c * elem, data, nc * elem,
-                                                      nc * elem * size_t(r.width)));
-        }
+        const std::vector<std::string> names = readout_rows(film, options.xyz, reg.y0, reg.y0).channels;
+        for (const auto& n : names) header.channels().insert(n, Imf::Channel(type));
         Imf::OutputFile out(tmp.c_str(), header);
-        out.setFrameBuffer(fb);
-        out.writePixels(r.height);
+        // Stream the readout in blocks of rows so a big film (4K × 46 bands) never needs a
+        // full float copy of itself: peak memory stays close to the fixed-point master image.
+        const int kRows = 32;
+        const size_t nc = names.size();
+        std::vector<half> halves;
+        for (int y = reg.y0; y < reg.y1; y += kRows) {
+            const int y1 = std::min(reg.y1, y + kRows);
+            const FilmReadout r = readout_rows(film, options.xyz, y, y1);
+            const char* base = reinterpret_cast<const char*>(r.pixels.data());
+            size_t elem = sizeof(float);
+            if (options.half) {
+                halves.assign(r.pixels.begin(), r.pixels.end());
+                base = reinterpret_cast<const char*>(halves.data());
+                elem = sizeof(half);
+            }
+            const Imath::Box2i block({reg.x0, y}, {reg.x1 - 1, y1 - 1});
+            Imf::FrameBuffer fb;
+            for (size_t c = 0; c < nc; ++c)
+                fb.insert(names[c], Imf::Slice::Make(type, base + c * elem, block, nc * elem,
+                                                     nc * elem * size_t(r.width)));
+            out.setFrameBuffer(fb);
+            out.writePixels(y1 - y);
+        }
     } catch (const std::exception& e) {
         std::error_code ec;
         std::filesystem::remove(tmp, ec);
