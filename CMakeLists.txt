@@ -15,7 +15,8 @@ set(TESSERA_SANITIZE "" CACHE STRING "Sanitizer build: address, thread, undefine
 
 # Warnings and sanitizers live on one INTERFACE target that every Tessera target links.
 add_library(tessera_options INTERFACE)
-target_compile_options(tessera_options INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+target_compile_options(tessera_options INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter
+    -fno-math-errno)
 if(TESSERA_SANITIZE)
     target_compile_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -g)
     target_link_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE})
@@ -26,6 +27,7 @@ find_package(embree 3 REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's OpenImageIO CMake config names a missing OpenCV include dir; pkg-config works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
@@ -51,7 +53,7 @@ add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/genera
 target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR
-    PkgConfig::OIIO CLI11::CLI11 fmt::fmt)
+    PkgConfig::OIIO CLI11::CLI11 fmt::fmt assimp::assimp)
 
 add_executable(tessera ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_lib)

@@ -20,7 +20,8 @@ inline constexpr double kFixedInvScale = 1.0 / kFixedScale;
 inline constexpr int64_t kFixedMax = std::numeric_limits<int64_t>::max();
 inline constexpr int64_t kFixedMin = -kFixedMax;  // symmetric, so negation never overflows
 
-/// Rounds v to fixed point (round to nearest, ties away from zero). Non-finite or out-of-range
+/// Rounds v to fixed point (round to nearest, ties to even: the default FP rounding mode, which
+/// Tessera never changes; llrint compiles to one instruction with -fno-math-errno). Non-finite or out-of-range
 /// values clamp; `overflows` is incremented when that happens (NaN maps to 0 and counts).
 inline int64_t to_fixed(double v, uint64_t& overflows) {
     const double s = v * kFixedScale;
@@ -29,7 +30,7 @@ inline int64_t to_fixed(double v, uint64_t& overflows) {
         if (std::isnan(s)) return 0;
         return s > 0 ? kFixedMax : kFixedMin;
     }
-    return std::llround(s);
+    return std::llrint(s);
 }
 
 inline double from_fixed(int64_t v) { return double(v) * kFixedInvScale; }

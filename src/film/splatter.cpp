@@ -49,6 +49,26 @@ void Splatter::splat(const FilmSample& s, AccumBuffer& buf) const {
         v = heap_values.data();
     }
     layout_.sample_values(s, v);
+    // A sample touches at most 4 bands (one per wavelength) plus X, Y, Z: splat only the
+    // non-zero channels (adding fixed-point 0 changes nothing, so the sums are the same).
+    int nz_channel[kStackValues];
+    double nz_value[kStackValues];
+    std::vector<int> heap_channel;
+    std::vector<double> heap_value;
+    int* nzc = nz_channel;
+    double* nzv = nz_value;
+    if (nv > kStackValues) {
+        heap_channel.resize(nv);
+        heap_value.resize(nv);
+        nzc = heap_channel.data();
+        nzv = heap_value.data();
+    }
+    int nnz = 0;
+    for (int c = 0; c < nv; ++c)
+        if (v[c] != 0) {
+            nzc[nnz] = c;
+            nzv[nnz++] = v[c];
+        }
 
     for (int j = iy0; j <= iy1; ++j) {
         const float wy = table_.splat_weight_1d(float(j) + 0.5f - s.py);
@@ -57,7 +77,7 @@ void Splatter::splat(const FilmSample& s, AccumBuffer& buf) const {
             // Product of two floats is exact in double, so w is the same on every machine.
             const double w = double(wx[i - ix0]) * double(wy);
             if (w == 0) continue;
-            for (int c = 0; c < nv; ++c) buf.add(i, j, c, w * v[c]);
+            for (int k = 0; k < nnz; ++k) buf.add(i, j, nzc[k], w * nzv[k]);
             buf.add(i, j, wc, w);
         }
     }

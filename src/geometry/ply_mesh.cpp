@@ -2,9 +2,9 @@
 // vertex list in file order with faces indexing it; we triangulate and validate here.
 #include "geometry/ply_mesh.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/scene.h>
 
+#include <assimp/Importer.hpp>
 #include <filesystem>
 #include <stdexcept>
 

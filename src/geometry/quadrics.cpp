@@ -14,9 +14,7 @@ constexpr double kTwoPi = 2 * M_PI;
 double radians(float degrees) { return double(degrees) * (M_PI / 180); }
 
 /// Clipping in φ is only tested for partial shapes, so rounding at φ = 2π never loses a hit.
-bool phi_clipped(const Vec3d& p, double phimax) {
-    return phimax < kTwoPi && azimuth(p) > phimax;
-}
+bool phi_clipped(const Vec3d& p, double phimax) { return phimax < kTwoPi && azimuth(p) > phimax; }
 
 /// Scales the xy part of p to radius rho (keeps p when it lies on the axis).
 Vec3d with_radius(Vec3d p, double rho) {
@@ -77,7 +75,7 @@ bool solve_quadratic(double a, double b, double c, double& t0, double& t1) {
 bool centred_sphere_roots(const Vec3d& o, const Vec3d& d, double r, double& t0, double& t1) {
     const double a = dot(d, d);
     if (a == 0) return false;
-    const double b = -dot(o, d);  // t = (b ± √Δ) / a
+    const double b = -dot(o, d);      // t = (b ± √Δ) / a
     const Vec3d l = o + d * (b / a);  // foot of the perpendicular from the centre
     const double disc = a * (r * r - dot(l, l));
     if (disc < 0) return false;
@@ -200,8 +198,11 @@ SurfacePoint QuadricShape::surface_at(const Vec3f& o, const Vec3f& d, float t) c
 
 DiskShape::DiskShape(const Transform& object_to_world, float height, float radius,
                      float inner_radius, float phimax_deg, bool flip)
-    : QuadricShape(object_to_world, flip), height_(height), radius_(radius),
-      inner_(inner_radius), phimax_(radians(phimax_deg)) {
+    : QuadricShape(object_to_world, flip),
+      height_(height),
+      radius_(radius),
+      inner_(inner_radius),
+      phimax_(radians(phimax_deg)) {
     finish_setup();
 }
 
@@ -245,10 +246,13 @@ void DiskShape::local_bounds(Vec3d& lo, Vec3d& hi) const {
 
 // --- Cylinder -------------------------------------------------------------------------------
 
-CylinderShape::CylinderShape(const Transform& object_to_world, float radius, float zmin,
-                             float zmax, float phimax_deg, bool flip)
-    : QuadricShape(object_to_world, flip), radius_(radius), zmin_(std::min(zmin, zmax)),
-      zmax_(std::max(zmin, zmax)), phimax_(radians(phimax_deg)) {
+CylinderShape::CylinderShape(const Transform& object_to_world, float radius, float zmin, float zmax,
+                             float phimax_deg, bool flip)
+    : QuadricShape(object_to_world, flip),
+      radius_(radius),
+      zmin_(std::min(zmin, zmax)),
+      zmax_(std::max(zmin, zmax)),
+      phimax_(radians(phimax_deg)) {
     finish_setup();
 }
 
@@ -286,9 +290,11 @@ void CylinderShape::local_bounds(Vec3d& lo, Vec3d& hi) const {
 
 // --- Cone -----------------------------------------------------------------------------------
 
-ConeShape::ConeShape(const Transform& object_to_world, float radius, float height,
-                     float phimax_deg, bool flip)
-    : QuadricShape(object_to_world, flip), radius_(radius), height_(height),
+ConeShape::ConeShape(const Transform& object_to_world, float radius, float height, float phimax_deg,
+                     bool flip)
+    : QuadricShape(object_to_world, flip),
+      radius_(radius),
+      height_(height),
       phimax_(radians(phimax_deg)) {
     finish_setup();
 }
@@ -341,8 +347,11 @@ void ConeShape::local_bounds(Vec3d& lo, Vec3d& hi) const {
 
 ParaboloidShape::ParaboloidShape(const Transform& object_to_world, float radius, float zmin,
                                  float zmax, float phimax_deg, bool flip)
-    : QuadricShape(object_to_world, flip), radius_(radius), zmin_(std::min(zmin, zmax)),
-      zmax_(std::max(zmin, zmax)), phimax_(radians(phimax_deg)) {
+    : QuadricShape(object_to_world, flip),
+      radius_(radius),
+      zmin_(std::min(zmin, zmax)),
+      zmax_(std::max(zmin, zmax)),
+      phimax_(radians(phimax_deg)) {
     k_ = zmax_ / (radius_ * radius_);
     finish_setup();
 }
@@ -472,7 +481,10 @@ Vec3d HyperboloidShape::sample_local(double u0, double u1) const {
     for (int it = 0; it < 60; ++it) {
         const double f = profile_integral(s) - target;
         if (std::abs(f) <= 1e-14 * total_) break;
-        if (f > 0) hi = s; else lo = s;
+        if (f > 0)
+            hi = s;
+        else
+            lo = s;
         const double dens = profile_density(s);
         double next = dens > 0 ? s - f / dens : 0.5 * (lo + hi);
         if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);

@@ -34,7 +34,7 @@ double azimuth(const Vec3d& p);
 /// area() is the documented approximation A_object · mean J over a 64×64 midpoint grid of the
 /// sampling parameterisation (relative error ~1e-4 for moderate anisotropy).
 class QuadricShape : public AnalyticShape {
-public:
+  public:
     /// World area in world units² (exact for similarity transforms, see class comment).
     float area() const override { return area_; }
     /// Point from a uniform object-space sample; pdf in area measure (see class comment).
@@ -55,7 +55,7 @@ public:
     /// True when the transform is a similarity (area exact, sampling uniform).
     bool is_similarity() const { return similarity_; }
 
-protected:
+  protected:
     /// Object-space surface point, its (unnormalised, non-zero) orientation normal, and uv.
     struct Local {
         Vec3d p;
@@ -94,12 +94,12 @@ protected:
 /// pbrt-v4 "disk": the annulus innerradius <= ρ <= radius, 0 <= φ <= phimax in the plane
 /// z = height. Normal +z (object space). uv = (φ/phimax, (radius − ρ)/(radius − innerradius)).
 class DiskShape final : public QuadricShape {
-public:
+  public:
     /// radius > inner_radius >= 0, phimax_deg in (0, 360] (validated by the factory).
     DiskShape(const Transform& object_to_world, float height, float radius, float inner_radius,
               float phimax_deg, bool flip);
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
@@ -113,12 +113,12 @@ private:
 /// pbrt-v4 "cylinder": the open tube ρ = radius, zmin <= z <= zmax, 0 <= φ <= phimax (no caps).
 /// Normal points away from the axis. uv = (φ/phimax, (z − zmin)/(zmax − zmin)).
 class CylinderShape final : public QuadricShape {
-public:
+  public:
     /// radius > 0, zmin < zmax (swapped if not), phimax_deg in (0, 360].
     CylinderShape(const Transform& object_to_world, float radius, float zmin, float zmax,
                   float phimax_deg, bool flip);
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
@@ -132,12 +132,12 @@ private:
 /// pbrt-v3 "cone": base circle of `radius` at z = 0, apex at z = height, 0 <= φ <= phimax, no
 /// base cap. Normal points away from the axis (and up). uv = (φ/phimax, z/height).
 class ConeShape final : public QuadricShape {
-public:
+  public:
     /// radius > 0, height > 0, phimax_deg in (0, 360].
     ConeShape(const Transform& object_to_world, float radius, float height, float phimax_deg,
               bool flip);
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
@@ -151,12 +151,12 @@ private:
 /// pbrt-v3 "paraboloid": z = zmax·ρ²/radius², zmin <= z <= zmax, 0 <= φ <= phimax. Normal points
 /// away from the axis (out of the bowl). uv = (φ/phimax, (z − zmin)/(zmax − zmin)).
 class ParaboloidShape final : public QuadricShape {
-public:
+  public:
     /// radius > 0, 0 <= zmin < zmax (swapped if not), phimax_deg in (0, 360].
     ParaboloidShape(const Transform& object_to_world, float radius, float zmin, float zmax,
                     float phimax_deg, bool flip);
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
@@ -175,12 +175,12 @@ private:
 /// waist lies at z = 0 (and never terminates for lines through the axis). The normal is pbrt's
 /// ∂p/∂u × ∂p/∂v: away from the axis when p1.z < p2.z, towards it when p1.z > p2.z.
 class HyperboloidShape final : public QuadricShape {
-public:
+  public:
     /// p1.z != p2.z, phimax_deg in (0, 360].
     HyperboloidShape(const Transform& object_to_world, const Vec3f& p1, const Vec3f& p2,
                      float phimax_deg, bool flip);
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
@@ -195,8 +195,8 @@ private:
     double phimax_;
     double qx_, qy_, ex_, ey_, dz_;  ///< q1 = p1.xy, e = (p2 − p1).xy, Δz = p2.z − p1.z
     double qq_, qe_, ee_;            ///< |q1|², q1·e, |e|²
-    double alpha_, beta_, gamma_;    ///< |∂p/∂φ × ∂p/∂s|² = α s² + β s + γ (per unit φ)
-    double total_;                   ///< profile_integral(1)
+    double alpha_, beta_, gamma_;  ///< |∂p/∂φ × ∂p/∂s|² = α s² + β s + γ (per unit φ)
+    double total_;                 ///< profile_integral(1)
 };
 
 }  // namespace tessera

@@ -46,7 +46,8 @@ SphereShape::SphereShape(const Transform& object_to_world, float radius, bool re
 
 SphereShape::SphereShape(const Transform& object_to_world, float radius, float zmin, float zmax,
                          float phimax_deg, bool reverse)
-    : QuadricShape(object_to_world, reverse), radius_(radius),
+    : QuadricShape(object_to_world, reverse),
+      radius_(radius),
       zmin_(std::clamp(double(std::min(zmin, zmax)), -double(radius), double(radius))),
       zmax_(std::clamp(double(std::max(zmin, zmax)), -double(radius), double(radius))),
       phimax_(std::clamp(double(phimax_deg), 0.0, 360.0) * (M_PI / 180)) {

@@ -22,7 +22,7 @@ bool intersect_sphere(const Vec3f& o, const Vec3f& d, const Vec3f& c, float r, f
 /// (object space). uv = (φ/phimax, (θ − θ(zmin)) / (θ(zmax) − θ(zmin))), θ = acos(z/r), so the
 /// full sphere has v = 1 − θ/π.
 class SphereShape final : public QuadricShape {
-public:
+  public:
     /// Full sphere. reverse: normals point inwards (ReverseOrientation xor a
     /// handedness-swapping transform; the caller combines the two).
     SphereShape(const Transform& object_to_world, float radius, bool reverse);
@@ -41,7 +41,7 @@ public:
     /// True when no clipping applies (zmin = −r, zmax = r, phimax = 360°).
     bool is_full() const { return full_; }
 
-private:
+  private:
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;

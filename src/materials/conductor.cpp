@@ -12,7 +12,9 @@ ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr 
 
 ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k,
                                      SpectrumTexturePtr reflectance, TrowbridgeReitz distrib)
-    : eta_(std::move(eta)), k_(std::move(k)), reflectance_(std::move(reflectance)),
+    : eta_(std::move(eta)),
+      k_(std::move(k)),
+      reflectance_(std::move(reflectance)),
       distrib_(distrib) {}
 
 std::shared_ptr<ConductorMaterial> ConductorMaterial::from_reflectance(
@@ -38,8 +40,8 @@ SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_the
     return fresnel_conductor(std::abs(cos_theta), eta, k);
 }
 
-SampledSpectrum ConductorMaterial::f_local(const SurfacePoint& sp, const Vec3f& wo,
-                                           const Vec3f& wi, const SampledWavelengths& wl) const {
+SampledSpectrum ConductorMaterial::f_local(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
+                                           const SampledWavelengths& wl) const {
     if (wo.z * wi.z <= 0) return SampledSpectrum(0.0f);
     const float cos_o = std::abs(wo.z), cos_i = std::abs(wi.z);
     Vec3f wm = wi + wo;
@@ -67,8 +69,8 @@ float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Ve
     return distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
 }
 
-bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0,
-                               float u1, SampledWavelengths& wl, BsdfSample& out) const {
+bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0, float u1,
+                               SampledWavelengths& wl, BsdfSample& out) const {
     const Frame fr = Frame::from_normal(sp.ns);
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;

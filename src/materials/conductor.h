@@ -9,7 +9,7 @@
 namespace tessera {
 
 class ConductorMaterial final : public Material {
-public:
+  public:
     /// Complex IOR from eta (η) and k (κ) textures (dimensionless, per wavelength).
     ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, TrowbridgeReitz distrib);
     /// pbrt-v4's "reflectance" form: η = 1 and κ = 2√r / √(1 − r), r clamped to [0, 0.9999], so
@@ -37,7 +37,7 @@ public:
                             const SampledWavelengths& wl) const;
     const TrowbridgeReitz& distribution() const { return distrib_; }
 
-private:
+  private:
     ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, SpectrumTexturePtr reflectance,
                       TrowbridgeReitz distrib);
     SampledSpectrum f_local(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,

@@ -8,7 +8,8 @@ namespace tessera {
 
 DielectricMaterial::DielectricMaterial(SpectrumPtr eta, TrowbridgeReitz distrib,
                                        SpectrumPtr absorption)
-    : eta_(eta ? std::move(eta) : std::make_shared<ConstantSpectrum>(1.5f)), distrib_(distrib),
+    : eta_(eta ? std::move(eta) : std::make_shared<ConstantSpectrum>(1.5f)),
+      distrib_(distrib),
       absorption_(std::move(absorption)) {}
 
 float DielectricMaterial::eta_at(float lambda) const {
@@ -111,8 +112,8 @@ bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float
         wi = reflect(wo, wm);
         if (wo.z * wi.z <= 0) return false;
         out.pdf = distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm))) * R;
-        out.f = SampledSpectrum(distrib_.D(wm) * distrib_.G(wo, wi) * R /
-                                std::abs(4 * wi.z * wo.z));
+        out.f =
+            SampledSpectrum(distrib_.D(wm) * distrib_.G(wo, wi) * R / std::abs(4 * wi.z * wo.z));
         out.eta = 1;
         out.transmission = false;
     } else {

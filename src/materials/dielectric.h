@@ -14,10 +14,9 @@ namespace tessera {
 /// A non-constant eta spectrum is dispersive: sample() terminates the secondary wavelengths and
 /// all lobes use eta(λ0), the hero wavelength.
 class DielectricMaterial final : public Material {
-public:
+  public:
     /// eta: relative IOR spectrum (nullptr → 1.5). absorption: σ_a per scene unit or nullptr.
-    DielectricMaterial(SpectrumPtr eta, TrowbridgeReitz distrib,
-                       SpectrumPtr absorption = nullptr);
+    DielectricMaterial(SpectrumPtr eta, TrowbridgeReitz distrib, SpectrumPtr absorption = nullptr);
 
     /// Rough only (smooth lobes are deltas → 0): reflection D·F·G/(4|cos θo cos θi|) on the side
     /// of wo, transmission through the generalised half vector on the other side.
@@ -45,7 +44,7 @@ public:
     bool dispersive() const { return !eta_->is_constant(); }
     const TrowbridgeReitz& distribution() const { return distrib_; }
 
-private:
+  private:
     float eta_at(float lambda) const;
     bool smooth() const { return distrib_.effectively_smooth(); }
     SampledSpectrum f_local(const Vec3f& wo, const Vec3f& wi, float eta) const;

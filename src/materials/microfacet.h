@@ -7,12 +7,14 @@
 namespace tessera {
 
 class TrowbridgeReitz {
-public:
+  public:
     /// alpha_x, alpha_y: roughness along the frame's s and t axes (α = √2 · RMS slope).
     TrowbridgeReitz(float alpha_x, float alpha_y) : ax_(alpha_x), ay_(alpha_y) {}
 
     /// pbrt-v4's roughness → α mapping used when "remaproughness" is true: α = √roughness.
-    static float roughness_to_alpha(float roughness) { return std::sqrt(std::max(0.0f, roughness)); }
+    static float roughness_to_alpha(float roughness) {
+        return std::sqrt(std::max(0.0f, roughness));
+    }
 
     /// Below α = 10⁻³ the lobe is treated as a delta (pbrt-v4's threshold): sharper lobes lose
     /// float precision and are indistinguishable from a mirror.
@@ -37,7 +39,7 @@ public:
     float alpha_x() const { return ax_; }
     float alpha_y() const { return ay_; }
 
-private:
+  private:
     float ax_, ay_;
 };
 

@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -72,9 +73,12 @@ std::optional<ColorEncoding> ColorEncoding::parse(const std::string& s) {
 
 float ColorEncoding::to_linear(float v) const {
     switch (kind) {
-        case Kind::kLinear: return v;
-        case Kind::kSrgb: return srgb_to_linear(v);
-        case Kind::kGamma: return std::pow(std::max(0.0f, v), gamma);
+        case Kind::kLinear:
+            return v;
+        case Kind::kSrgb:
+            return srgb_to_linear(v);
+        case Kind::kGamma:
+            return std::pow(std::max(0.0f, v), gamma);
     }
     return v;
 }
@@ -133,6 +137,11 @@ ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTex
             for (int k = 0; k < 3; ++k) t[k] = std::clamp(c[k], 0.0f, 1.0f);
         }
     }
+    // Grey texels have an exact closed-form fit, s(c) = v ⇔ c = (v − ½)/√(v(1 − v)) (±∞ at 0
+    // and 1), so they bypass quantisation and cost nothing against the palette budget.
+    auto is_grey = [&](size_t i) {
+        return target[3 * i] == target[3 * i + 1] && target[3 * i + 1] == target[3 * i + 2];
+    };
     auto key_of = [&](size_t i, int bits) {
         const float levels = float((1 << bits) - 1);
         std::uint32_t key = 0;
@@ -146,17 +155,29 @@ ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTex
         std::unordered_set<std::uint32_t> seen;
         bool fits = true;
         for (size_t i = 0; i < n && fits; ++i) {
+            if (is_grey(i)) continue;
             seen.insert(key_of(i, bits_));
             fits = seen.size() <= kMaxPalette;
         }
         if (fits) break;
     }
-    std::unordered_map<std::uint32_t, std::uint32_t> slot;
+    std::unordered_map<std::uint32_t, std::uint32_t> colour_slot, grey_slot;
     index_.resize(n);
     const float levels = float((1 << bits_) - 1);
     for (size_t i = 0; i < n; ++i) {
+        if (is_grey(i)) {
+            const float v = target[3 * i];
+            auto [it, inserted] = grey_slot.try_emplace(std::bit_cast<std::uint32_t>(v),
+                                                        std::uint32_t(palette_.size()));
+            if (inserted) {
+                const double g = v;
+                palette_.push_back({0.0, 0.0, (g - 0.5) / std::sqrt(g * (1.0 - g))});
+            }
+            index_[i] = it->second;
+            continue;
+        }
         const std::uint32_t key = key_of(i, bits_);
-        auto [it, inserted] = slot.try_emplace(key, std::uint32_t(palette_.size()));
+        auto [it, inserted] = colour_slot.try_emplace(key, std::uint32_t(palette_.size()));
         if (inserted) {
             Vec3d c;
             for (int k = 0; k < 3; ++k) {
@@ -167,6 +188,7 @@ ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTex
         }
         index_[i] = it->second;
     }
+    colour_entries_ = colour_slot.size();
 }
 
 bool ImageSpectrumTexture::wrap(int& x, int& y) const {

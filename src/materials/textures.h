@@ -21,12 +21,12 @@ struct UVMapping {
 /// 2D checkerboard: tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where odd. Point-sampled (Tessera has no
 /// ray differentials, so pbrt-v4's box-filtered edges reduce to this at zero footprint).
 class CheckerboardTexture final : public SpectrumTexture {
-public:
+  public:
     CheckerboardTexture(UVMapping mapping, SpectrumTexturePtr tex1, SpectrumTexturePtr tex2)
         : map_(mapping), tex1_(std::move(tex1)), tex2_(std::move(tex2)) {}
     SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
 
-private:
+  private:
     UVMapping map_;
     SpectrumTexturePtr tex1_, tex2_;
 };
@@ -64,10 +64,10 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding);
 struct ImageTextureOptions {
     UVMapping mapping;
     WrapMode wrap = WrapMode::kRepeat;
-    bool bilinear = true;   ///< false: nearest texel ("point")
-    float scale = 1;        ///< texel RGB multiplier, applied before invert
-    bool invert = false;    ///< rgb → max(0, 1 − rgb)
-    bool unbounded = false; ///< RGBUnboundedSpectrum (e.g. eta) instead of clamped albedo
+    bool bilinear = true;    ///< false: nearest texel ("point")
+    float scale = 1;         ///< texel RGB multiplier, applied before invert
+    bool invert = false;     ///< rgb → max(0, 1 − rgb)
+    bool unbounded = false;  ///< RGBUnboundedSpectrum (e.g. eta) instead of clamped albedo
 };
 
 /// pbrt-v4 "imagemap" with spectral texels. Lookup point (s, 1 − t) in texel units (centres at
@@ -82,8 +82,10 @@ struct ImageTextureOptions {
 /// whose palette has at most kMaxPalette distinct colours. 8-bit sRGB files with ≤ 8192
 /// distinct colours are thus exact; photographs lose at most half a quantisation step (5 or 4
 /// bits: ≤ 1/62 or 1/30 in encoded units), and load time stays bounded (≈ 2 s at worst).
+/// Linear/float colours are quantised too (≤ 1/510 encoded at 8 bits). Grey texels (r = g = b)
+/// use the exact closed-form fit and never count against the palette.
 class ImageSpectrumTexture final : public SpectrumTexture {
-public:
+  public:
     static constexpr size_t kMaxPalette = 8192;
 
     ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& options);
@@ -91,23 +93,26 @@ public:
     SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
     /// Bilinear linear RGB at uv after scale/invert (before clamping and quantisation).
     Vec3f rgb(const Vec2f& uv) const;
+    /// Bits per component of the colour palette's sRGB-encoded keys (8 down to 4).
     int quantisation_bits() const { return bits_; }
-    size_t palette_size() const { return palette_.size(); }
+    /// Number of fitted (non-grey) palette colours; ≤ kMaxPalette.
+    size_t palette_size() const { return colour_entries_; }
     int width() const { return w_; }
     int height() const { return h_; }
 
-private:
+  private:
     /// Texel (x, y) after wrapping; false when it lies outside under WrapMode::kBlack.
     bool wrap(int& x, int& y) const;
     /// The lookup's texels and weights (up to 4); returns how many.
     int footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4], float (&ws)[4]) const;
 
     int w_ = 0, h_ = 0, bits_ = 8;
+    size_t colour_entries_ = 0;
     ImageTextureOptions opt_;
-    std::vector<float> rgb_;                     // processed texels (scale, invert), 3 per texel
-    std::vector<std::uint32_t> index_;           // texel → palette entry
-    std::vector<float> texel_scale_;             // unbounded only: 2·max component per texel
-    std::vector<std::array<double, 3>> palette_; // sigmoid coefficients, λ in nm
+    std::vector<float> rgb_;                      // processed texels (scale, invert), 3 per texel
+    std::vector<std::uint32_t> index_;            // texel → palette entry
+    std::vector<float> texel_scale_;              // unbounded only: 2·max component per texel
+    std::vector<std::array<double, 3>> palette_;  // sigmoid coefficients, λ in nm
 };
 
 }  // namespace tessera

@@ -3,10 +3,12 @@
 #include "scene/scene_builder.h"
 
 #include <cmath>
+#include <map>
 #include <set>
 
-#include "geometry/sphere.h"
 #include "materials/diffuse.h"
+#include "scene/material_factory.h"
+#include "scene/shape_factory.h"
 #include "spectral/color.h"
 
 namespace tessera {
@@ -213,33 +215,25 @@ private:
                              "ColorSpace \"" + desc_.color_space + "\" is not supported (only \"srgb\")");
     }
 
-    SpectrumTexturePtr spectrum_texture(const ParamDict& p, const char* name, float def) {
-        if (p.type_of(name) == "texture") {
-            const std::string tex = p.get_texture(name);
-            const auto it = desc_.spectrum_textures.find(tex);
-            if (it == desc_.spectrum_textures.end())
-                p.fail(*p.find(name), "no spectrum texture named \"" + tex + "\"");
-            TextureEntity& t = desc_.textures[size_t(it->second)];
-            if (t.tex_class != "constant")
-                throw SceneError(t.loc, "Texture \"" + t.name + "\": class \"" + t.tex_class +
-                                            "\" is not supported yet (supported: constant)");
-            SpectrumPtr v = t.params.get_spectrum("value", SpectrumType::kAlbedo,
-                                                  std::make_shared<ConstantSpectrum>(1.0f));
-            return std::make_shared<ConstantSpectrumTexture>(v);
-        }
-        SpectrumPtr s = p.get_spectrum(name, SpectrumType::kAlbedo, nullptr);
-        if (!s) s = std::make_shared<ConstantSpectrum>(def);
-        return std::make_shared<ConstantSpectrumTexture>(s);
+    /// Resolves a named spectrum texture (built once per name, in file order semantics).
+    SpectrumTexturePtr lookup_texture(const std::string& name, const FileLoc& where) {
+        const auto it = desc_.spectrum_textures.find(name);
+        if (it == desc_.spectrum_textures.end())
+            throw SceneError(where, "no spectrum texture named \"" + name + "\"");
+        auto cached = textures_.find(name);
+        if (cached != textures_.end()) return cached->second;
+        SpectrumTexturePtr t = make_spectrum_texture(
+            desc_.textures[size_t(it->second)],
+            [this](const std::string& n, const FileLoc& w) { return lookup_texture(n, w); });
+        textures_[name] = t;
+        return t;
     }
 
-    // --- Material "diffuse" ---------------------------------------------------------------------
-    // spectrum|rgb|texture reflectance (0.5). (Other materials: see the scene issue.)
+    // Materials: see scene/material_factory.cpp for every type and parameter.
     const Material* make_material(MaterialEntity& m) {
-        if (m.type == "diffuse") {
-            return scene_->add_material(
-                std::make_shared<DiffuseMaterial>(spectrum_texture(m.params, "reflectance", 0.5f)));
-        }
-        unsupported(m, "Material", "diffuse");
+        return scene_->add_material(tessera::make_material(
+            m.type, m.params,
+            [this](const std::string& n, const FileLoc& w) { return lookup_texture(n, w); }, m.loc));
     }
 
     const Material* material_for(const ShapeEntity& s) {
@@ -286,13 +280,9 @@ private:
         const auto em = emission(s);
         const std::string name = s.type + " @" + s.loc.to_string();
         const bool reverse = s.reverse_orientation;
-        if (s.type == "sphere") {
-            // --- Shape "sphere": float radius (1). zmin, zmax, phimax: not yet (error).
-            const float radius = s.params.get_float("radius", 1);
-            if (!(radius > 0)) p_fail(s, "radius", "radius must be positive");
-            reject_unimplemented(s, "Shape", {"zmin", "zmax", "phimax"}, o_);
-            auto shape = std::make_unique<SphereShape>(to_world, radius,
-                                                       reverse != to_world.swaps_handedness());
+        if (is_analytic_shape_type(s.type)) {
+            // Analytic shapes: see scene/shape_factory.cpp for every type and parameter.
+            auto shape = make_analytic_shape(s.type, s.params, to_world, reverse);
             if (proto >= 0) {
                 scene_->add_prototype_shape(proto, std::move(shape), mat, name);
                 return;
@@ -300,27 +290,35 @@ private:
             SpectrumPtr le;
             if (em) le = power_scaled(*em, shape->area());
             scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name);
-        } else if (s.type == "trianglemesh") {
+        } else if (s.type == "trianglemesh" || s.type == "plymesh") {
             // --- Shape "trianglemesh": point3 P; integer indices (optional for one triangle);
             // normal N; point2 uv. (vector3 S, integer faceIndices: accepted, unused.)
-            std::vector<Vec3f> p = s.params.get_point3s("P");
-            std::vector<int> idx = s.params.get_ints("indices");
-            if (p.empty()) throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"point3 P\" is required");
-            if (idx.empty()) {
-                if (p.size() != 3)
-                    throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"integer indices\" is "
-                                            "required unless P has exactly 3 points");
-                idx = {0, 1, 2};
+            // --- Shape "plymesh": string filename (ASCII or binary PLY, relative to the scene
+            // file; read with Assimp, polygons split as fans) — see scene/shape_factory.cpp.
+            MeshData md;
+            if (s.type == "plymesh") {
+                md = load_plymesh(s.params, s.loc);
+            } else {
+                md.p = s.params.get_point3s("P");
+                md.indices = s.params.get_ints("indices");
+                if (md.p.empty())
+                    throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"point3 P\" is required");
+                if (md.indices.empty()) {
+                    if (md.p.size() != 3)
+                        throw SceneError(s.loc, "Shape \"trianglemesh\": parameter \"integer indices\" is "
+                                                "required unless P has exactly 3 points");
+                    md.indices = {0, 1, 2};
+                }
+                md.n = s.params.get_normals("N");
+                md.uv = s.params.get_point2s("uv");
+                s.params.get_vector3s("S");
+                s.params.get_ints("faceIndices");
             }
-            std::vector<Vec3f> n = s.params.get_normals("N");
-            std::vector<Vec2f> uv = s.params.get_point2s("uv");
-            s.params.get_vector3s("S");
-            s.params.get_ints("faceIndices");
             TriangleMesh mesh;
             try {
-                mesh = make_triangle_mesh(to_world, reverse, p, idx, n, uv);
+                mesh = make_triangle_mesh(to_world, reverse, md.p, md.indices, md.n, md.uv);
             } catch (const std::invalid_argument& e) {
-                throw SceneError(s.loc, std::string("Shape \"trianglemesh\": ") + e.what());
+                throw SceneError(s.loc, "Shape \"" + s.type + "\": " + e.what());
             }
             if (proto >= 0) {
                 scene_->add_prototype_mesh(proto, std::move(mesh), mat, name);
@@ -336,15 +334,10 @@ private:
             scene_->add_mesh(std::move(mesh), mat, em ? em->Le : nullptr, em ? em->two_sided : false,
                              name, per_tri);
         } else {
-            unsupported(s, "Shape", "sphere, trianglemesh");
+            unsupported(s, "Shape", "sphere, disk, cylinder, cone, paraboloid, hyperboloid, trianglemesh, plymesh");
         }
     }
 
-    [[noreturn]] void p_fail(const ShapeEntity& s, const char* name, const std::string& msg) {
-        const Param* p = s.params.find(name);
-        if (p) s.params.fail(*p, msg);
-        throw SceneError(s.loc, "Shape \"" + s.type + "\": " + msg);
-    }
 
     // --- LightSource "point": spectrum|rgb|blackbody I (colour space illuminant); float scale (1);
     // float power (scale ·= Φ/4π); point3 from (0,0,0).
@@ -413,6 +406,7 @@ private:
         report(desc_.integrator.params);
         report(desc_.filter.params);
         for (auto& m : desc_.materials) report(m.params);
+        for (auto& t : desc_.textures) report(t.params);
         for (auto& s : desc_.shapes) {
             report(s.params);
             if (s.area_light) report(s.area_light->params);
@@ -428,6 +422,7 @@ private:
     RenderSettings* settings_ = nullptr;
     const Material* default_material_ = nullptr;
     std::vector<const Material*> materials_;
+    std::map<std::string, SpectrumTexturePtr> textures_;
 };
 
 }  // namespace

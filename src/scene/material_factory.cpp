@@ -1,0 +1,305 @@
+// Material and texture factory for pbrt-v4 scenes. This block is the user manual.
+//
+// Common to "dielectric" and "conductor" (microfacet roughness, Trowbridge–Reitz/GGX):
+//   float roughness        0     isotropic roughness; used for whichever of u/v is absent
+//   float uroughness       (roughness)  roughness along the surface's first tangent
+//   float vroughness       (roughness)  roughness along the second tangent
+//   bool  remaproughness   true  α = √roughness (pbrt-v4); false: α = roughness
+//   α < 0.001 (both axes) is a perfectly smooth surface (delta lobes, no light sampling).
+//   Roughness must be a value: float textures are not supported (SceneError).
+//   The tangent frame is built from the shading normal alone (no dpdu), so the orientation of
+//   anisotropy about the normal is fixed but arbitrary.
+//
+// Material "diffuse" (Lambertian):
+//   spectrum|rgb|texture reflectance  0.5   clamped to [0, 1] per wavelength
+//
+// Material "dielectric" (glass-like interface; the shading normal points outside):
+//   float|spectrum|rgb eta  1.5   IOR inside / outside. A spectrum that is not constant (e.g.
+//                                 "glass-BK7", or an inline [λ η ...] list) disperses: the path
+//                                 keeps only its hero wavelength from then on (pbrt-v4).
+//   roughness parameters as above; smooth: Fresnel-chosen specular reflection/refraction;
+//   rough: pbrt-v4's rough dielectric (reflection + transmission through the generalised half
+//   vector). Transmitted radiance is divided by η² (camera paths carry radiance).
+//   Tessera extension — absorption inside the volume (Beer–Lambert, applied by the integrator
+//   as exp(−σ·d) for every length d travelled inside; pbrt-v4 would need a medium):
+//   spectrum|rgb absorption            none  σ_a per scene unit of length (rgb: unbounded)
+//   spectrum|rgb transmittancecolor    none  colour c seen through a thickness d:
+//   float transmittancedistance        1     σ = −ln(c)/d (c clamped to ≥ 1e-6; rgb in [0, 1])
+//   Giving both absorption and transmittancecolor is an error.
+//
+// Material "conductor" (metal; both sides reflect):
+//   spectrum|rgb|float|texture eta     metal-Cu-eta   real part η of the complex IOR
+//   spectrum|rgb|float|texture k       metal-Cu-k     imaginary part κ
+//   spectrum|rgb|texture reflectance   none           instead of eta/k: η = 1,
+//                                      κ = 2√r/√(1 − r), r clamped to [0, 0.9999] (pbrt-v4);
+//                                      giving it together with eta or k is an error
+//   roughness parameters as above; smooth = mirror.
+//
+// Not supported (SceneError at the directive): "coateddiffuse" (pbrt-v4's stochastic layered
+// model, not implemented yet), "interface" (needs participating media), and every other type.
+//
+// Texture "name" "spectrum"|"float" <class> — common parameters (pbrt-v4's uv mapping):
+//   string mapping  "uv"   only "uv" is supported
+//   float uscale 1, vscale 1, udelta 0, vdelta 0:  (s, t) = (uscale·u + udelta, vscale·v + vdelta)
+// Values are spectrum|rgb (spectrum textures) or float (float textures → grey spectra).
+//   "constant":      value 1
+//   "checkerboard":  integer dimension 2 (3 is unsupported); tex1 1, tex2 0 (values or
+//                    "texture" names): tex1 where ⌊s⌋ + ⌊t⌋ is even. Point-sampled (no ray
+//                    differentials, so edges are not box-filtered as in pbrt-v4).
+//   "imagemap":      string filename (required; relative to the directory of the scene file
+//                    that holds it; any format OpenImageIO reads)
+//                    string encoding "sRGB" | "linear" | "gamma G": decodes 8/16-bit files
+//                                    (default sRGB); float files (EXR, HDR) are linear
+//                    string wrap "repeat" | "clamp" | "black"
+//                    string filter "bilinear" | "point"; "trilinear" and "ewa" are accepted and
+//                                  filter bilinearly (no ray differentials → no mip level)
+//                    float maxanisotropy 8 (accepted, unused for the same reason)
+//                    float scale 1; bool invert false (rgb → max(0, 1 − scale·rgb))
+//                    uv (0, 0) is the image's bottom-left corner (pbrt-v4 flips t). RGB texels
+//                    become sigmoid spectra through a quantised palette: see textures.h.
+#include "scene/material_factory.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "materials/conductor.h"
+#include "materials/dielectric.h"
+#include "materials/diffuse.h"
+#include "materials/textures.h"
+
+namespace tessera {
+
+namespace {
+
+std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + ("\"" + v[i] + "\"");
+    return s;
+}
+
+SpectrumTexturePtr constant_texture(SpectrumPtr s) {
+    return std::make_shared<ConstantSpectrumTexture>(std::move(s));
+}
+
+/// A "texture" parameter resolved through the lookup.
+SpectrumTexturePtr lookup_texture(const ParamDict& p, const std::string& name,
+                                  const TextureLookup& textures) {
+    const Param& param = *p.find(name);
+    const std::string tex = p.get_texture(name);
+    if (!textures) p.fail(param, "texture references are not available here");
+    SpectrumTexturePtr t = textures(tex, param.loc);
+    if (!t) p.fail(param, "no spectrum texture named \"" + tex + "\"");
+    return t;
+}
+
+/// spectrum | rgb | float | texture parameter as a texture; nullptr when absent and def is null.
+SpectrumTexturePtr spectrum_texture_param(const ParamDict& p, const std::string& name,
+                                          SpectrumType type, SpectrumPtr def,
+                                          const TextureLookup& textures) {
+    const std::string t = p.type_of(name);
+    if (t == "texture") return lookup_texture(p, name, textures);
+    if (t == "float")
+        return constant_texture(std::make_shared<ConstantSpectrum>(p.get_float(name, 0)));
+    SpectrumPtr s = p.get_spectrum(name, type, std::move(def));
+    return s ? constant_texture(std::move(s)) : nullptr;
+}
+
+float roughness_param(const ParamDict& p, const std::string& name, float def) {
+    if (p.type_of(name) == "texture")
+        p.fail(*p.find(name), "float textures are not supported for roughness; give a value");
+    const float r = p.get_float(name, def);
+    if (!(r >= 0)) p.fail(*p.find(name), "roughness must be ≥ 0");
+    return r;
+}
+
+TrowbridgeReitz distribution_params(const ParamDict& p) {
+    const bool has_u = p.has("uroughness"), has_v = p.has("vroughness");
+    const float rough = (has_u && has_v) ? 0.0f : roughness_param(p, "roughness", 0.0f);
+    const float ur = has_u ? roughness_param(p, "uroughness", 0.0f) : rough;
+    const float vr = has_v ? roughness_param(p, "vroughness", 0.0f) : rough;
+    if (p.get_bool("remaproughness", true))
+        return {TrowbridgeReitz::roughness_to_alpha(ur), TrowbridgeReitz::roughness_to_alpha(vr)};
+    return {ur, vr};
+}
+
+/// σ(λ) = −ln(c(λ)) / d: the absorption that leaves transmittance c after distance d.
+class TransmittanceAbsorption final : public Spectrum {
+  public:
+    TransmittanceAbsorption(SpectrumPtr c, float d) : c_(std::move(c)), d_(d) {}
+    float eval(float lambda) const override {
+        return -std::log(std::clamp(c_->eval(lambda), 1e-6f, 1.0f)) / d_;
+    }
+    float max_value() const override { return -std::log(1e-6f) / d_; }
+    bool is_constant() const override { return c_->is_constant(); }
+
+  private:
+    SpectrumPtr c_;
+    float d_;
+};
+
+MaterialPtr make_diffuse(const ParamDict& p, const TextureLookup& textures) {
+    return std::make_shared<DiffuseMaterial>(
+        spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo,
+                               std::make_shared<ConstantSpectrum>(0.5f), textures));
+}
+
+MaterialPtr make_dielectric(const ParamDict& p) {
+    SpectrumPtr eta;
+    const std::string et = p.type_of("eta");
+    if (et == "float") {
+        const float e = p.get_float("eta", 1.5f);
+        if (!(e > 0)) p.fail(*p.find("eta"), "eta must be > 0");
+        eta = std::make_shared<ConstantSpectrum>(e);
+    } else if (et == "texture") {
+        p.fail(*p.find("eta"), "eta must be a value (float or spectrum), not a texture");
+    } else {
+        eta = p.get_spectrum("eta", SpectrumType::kUnbounded,
+                             std::make_shared<ConstantSpectrum>(1.5f));
+    }
+    SpectrumPtr sigma = p.get_spectrum("absorption", SpectrumType::kUnbounded, nullptr);
+    SpectrumPtr tc = p.get_spectrum("transmittancecolor", SpectrumType::kAlbedo, nullptr);
+    const float td = p.get_float("transmittancedistance", 1.0f);
+    if (sigma && tc)
+        p.fail(*p.find("transmittancecolor"),
+               "give either \"absorption\" or "
+               "\"transmittancecolor\", not both");
+    if (p.has("transmittancedistance") && !(td > 0))
+        p.fail(*p.find("transmittancedistance"), "must be > 0");
+    if (p.has("transmittancedistance") && !tc)
+        p.fail(*p.find("transmittancedistance"), "needs \"transmittancecolor\"");
+    if (tc) sigma = std::make_shared<TransmittanceAbsorption>(tc, td);
+    return std::make_shared<DielectricMaterial>(eta, distribution_params(p), sigma);
+}
+
+MaterialPtr make_conductor(const ParamDict& p, const TextureLookup& textures) {
+    const TrowbridgeReitz distrib = distribution_params(p);
+    if (p.has("reflectance")) {
+        if (p.has("eta") || p.has("k"))
+            p.fail(*p.find("reflectance"),
+                   "give either \"reflectance\" or \"eta\"/\"k\", not both");
+        return ConductorMaterial::from_reflectance(
+            spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo, nullptr, textures),
+            distrib);
+    }
+    auto eta = spectrum_texture_param(p, "eta", SpectrumType::kUnbounded,
+                                      named_spectrum("metal-Cu-eta"), textures);
+    auto k = spectrum_texture_param(p, "k", SpectrumType::kUnbounded, named_spectrum("metal-Cu-k"),
+                                    textures);
+    return std::make_shared<ConductorMaterial>(eta, k, distrib);
+}
+
+// --- textures --------------------------------------------------------------------------------
+
+UVMapping mapping_params(const TextureEntity& tex) {
+    const ParamDict& p = tex.params;
+    const std::string m = p.get_string("mapping", "uv");
+    if (m != "uv")
+        p.fail(*p.find("mapping"), "mapping \"" + m + "\" is not supported (only \"uv\")");
+    return {p.get_float("uscale", 1), p.get_float("vscale", 1), p.get_float("udelta", 0),
+            p.get_float("vdelta", 0)};
+}
+
+/// A texture's value parameter: float for float textures, else spectrum|rgb (or a nested
+/// texture name).
+SpectrumTexturePtr texture_value(const TextureEntity& tex, const std::string& name, float def,
+                                 const TextureLookup& textures, SpectrumType type) {
+    const ParamDict& p = tex.params;
+    if (p.type_of(name) == "texture") return lookup_texture(p, name, textures);
+    if (tex.value_type == "float" || p.type_of(name) == "float")
+        return constant_texture(std::make_shared<ConstantSpectrum>(p.get_float(name, def)));
+    return constant_texture(p.get_spectrum(name, type, std::make_shared<ConstantSpectrum>(def)));
+}
+
+SpectrumTexturePtr make_imagemap(const TextureEntity& tex, SpectrumType type) {
+    const ParamDict& p = tex.params;
+    const std::string filename = p.get_string("filename", "");
+    if (filename.empty())
+        throw SceneError(
+            tex.loc, "Texture \"" + tex.name + "\" (imagemap): \"string filename\" is required");
+    const Param& fp = *p.find("filename");
+    std::filesystem::path path(filename);
+    if (path.is_relative()) path = std::filesystem::path(fp.loc.file).parent_path() / path;
+
+    const std::string enc_name = p.get_string("encoding", "sRGB");
+    const auto enc = ColorEncoding::parse(enc_name);
+    if (!enc)
+        p.fail(*p.find("encoding"), "unknown encoding \"" + enc_name +
+                                        "\" (expected \"sRGB\", \"linear\" or \"gamma G\")");
+    ImageTextureOptions opt;
+    opt.mapping = mapping_params(tex);
+    const std::string wrap = p.get_string("wrap", "repeat");
+    const auto w = parse_wrap_mode(wrap);
+    if (!w)
+        p.fail(*p.find("wrap"), "unknown wrap \"" + wrap + "\" (expected repeat, clamp or black)");
+    opt.wrap = *w;
+    const std::string filter = p.get_string("filter", "bilinear");
+    if (filter == "point") {
+        opt.bilinear = false;
+    } else if (filter != "bilinear" && filter != "trilinear" && filter != "ewa") {
+        p.fail(*p.find("filter"),
+               "unknown filter \"" + filter + "\" (expected bilinear, point, trilinear or ewa)");
+    }
+    (void)p.get_float("maxanisotropy", 8);
+    opt.scale = p.get_float("scale", 1);
+    opt.invert = p.get_bool("invert", false);
+    opt.unbounded = type != SpectrumType::kAlbedo;
+
+    RgbImage img;
+    try {
+        img = read_rgb_image(path.string(), *enc);
+    } catch (const std::exception& e) {
+        throw SceneError(fp.loc, "Texture \"" + tex.name + "\": " + e.what());
+    }
+    if (tex.value_type == "float") {  // a float texture's value is the texel's mean channel
+        for (size_t i = 0; i + 2 < img.rgb.size(); i += 3) {
+            const float m = (img.rgb[i] + img.rgb[i + 1] + img.rgb[i + 2]) / 3;
+            img.rgb[i] = img.rgb[i + 1] = img.rgb[i + 2] = m;
+        }
+    }
+    return std::make_shared<ImageSpectrumTexture>(img, opt);
+}
+
+}  // namespace
+
+std::vector<std::string> supported_material_types() {
+    return {"conductor", "dielectric", "diffuse"};
+}
+
+MaterialPtr make_material(const std::string& type, const ParamDict& params,
+                          const TextureLookup& textures, const FileLoc& loc) {
+    if (type == "diffuse") return make_diffuse(params, textures);
+    if (type == "dielectric") return make_dielectric(params);
+    if (type == "conductor") return make_conductor(params, textures);
+    if (type == "interface")
+        throw SceneError(loc,
+                         "Material \"interface\" is not supported (Tessera has no "
+                         "participating media); supported: " +
+                             join(supported_material_types()));
+    if (type == "coateddiffuse")
+        throw SceneError(loc, "Material \"coateddiffuse\" is not supported yet; supported: " +
+                                  join(supported_material_types()));
+    throw SceneError(loc, "unknown or unsupported Material \"" + type +
+                              "\"; supported: " + join(supported_material_types()));
+}
+
+SpectrumTexturePtr make_spectrum_texture(const TextureEntity& tex, const TextureLookup& textures,
+                                         SpectrumType type) {
+    const std::string where = "Texture \"" + tex.name + "\" (" + tex.tex_class + ")";
+    if (tex.tex_class == "constant") return texture_value(tex, "value", 1, textures, type);
+    if (tex.tex_class == "checkerboard") {
+        const int dim = tex.params.get_int("dimension", 2);
+        if (dim != 2)
+            tex.params.fail(*tex.params.find("dimension"),
+                            "only 2D checkerboards are supported (dimension 2)");
+        const UVMapping m = mapping_params(tex);
+        return std::make_shared<CheckerboardTexture>(m,
+                                                     texture_value(tex, "tex1", 1, textures, type),
+                                                     texture_value(tex, "tex2", 0, textures, type));
+    }
+    if (tex.tex_class == "imagemap") return make_imagemap(tex, type);
+    throw SceneError(tex.loc, where + ": texture class \"" + tex.tex_class +
+                                  "\" is not supported (supported: \"constant\", "
+                                  "\"checkerboard\", \"imagemap\")");
+}
+
+}  // namespace tessera

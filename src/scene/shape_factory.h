@@ -1,0 +1,33 @@
+// Builds analytic shapes (sphere, disk, cylinder, cone, paraboloid, hyperboloid) and reads
+// plymesh files from pbrt-v4 Shape directives, validating their parameters.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/transform.h"
+#include "geometry/ply_mesh.h"
+#include "geometry/shape.h"
+#include "scene/params.h"
+
+namespace tessera {
+
+/// True for the Shape types make_analytic_shape builds.
+bool is_analytic_shape_type(const std::string& type);
+
+/// The analytic shape of a `Shape "<type>"` directive with pbrt-v4 defaults (parameters listed
+/// at the top of shape_factory.cpp). reverse_orientation is the ReverseOrientation attribute;
+/// the normal flip is reverse_orientation xor world_from_object.swaps_handedness() (pbrt).
+/// Marks the parameters it reads used. Throws SceneError naming the parameter (via
+/// ParamDict::fail) for an invalid value. Returns nullptr for a type it does not handle.
+std::unique_ptr<AnalyticShape> make_analytic_shape(const std::string& type, const ParamDict& params,
+                                                   const Transform& world_from_object,
+                                                   bool reverse_orientation);
+
+/// The object-space mesh of a `Shape "plymesh"` directive at `loc`: reads "string filename"
+/// (relative paths are relative to the directory of the scene file holding the parameter).
+/// Throws SceneError at `loc` when filename is missing or the file cannot be loaded (message
+/// names the path and reason), and at the parameter for displacement parameters (unsupported).
+MeshData load_plymesh(const ParamDict& params, const FileLoc& loc);
+
+}  // namespace tessera
