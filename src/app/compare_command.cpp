@@ -1,14 +1,12 @@
 // `tessera compare A B`: idiff-compatible image comparison (thresholds and exit codes), the
 // z-test against a reference mean + variance (--variance), an HTML report (--report), and
 // --make-variance, which turns K independent runs into the per-sample variance image.
-#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "app/commands.h"
 #include "app/image_compare.h"
@@ -57,24 +55,6 @@ std::vector<std::string> default_channels(const ImageData& a, const ImageData& b
     return v;
 }
 
-void write_float_exr(const std::string& path, const ImageData& im) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
-    OIIO::ImageSpec spec(im.width, im.height, int(im.channels.size()), OIIO::TypeDesc::FLOAT);
-    spec.channelnames = im.channels;
-    spec.x = im.x0;
-    spec.y = im.y0;
-    spec.full_x = im.display_x0;
-    spec.full_y = im.display_y0;
-    spec.full_width = im.display_width > 0 ? im.display_width : im.width;
-    spec.full_height = im.display_height > 0 ? im.display_height : im.height;
-    spec.attribute("compression", "zip");
-    for (const auto& [k, v] : im.attributes) spec.attribute(k, v);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, im.pixels.data()))
-        throw std::runtime_error("cannot write '" + path + "': " + out->geterror());
-    out->close();
-}
-
 /// Per-sample variance from K ≥ 2 runs of n spp each (independent seeds or sample ranges):
 /// σ² = n · Σ(x_k − x̄)² / (K − 1), per pixel and channel (two-pass, so no cancellation).
 int make_variance(const CompareOptions& o) {
@@ -116,7 +96,7 @@ int make_variance(const CompareOptions& o) {
     v.attributes["tessera:variance_run_spp"] = fmt::format("{}", n);
     v.attributes["tessera:reference_spp"] = fmt::format("{}", n * k);
     try {
-        write_float_exr(o.make_variance, v);
+        write_image_exr(o.make_variance, v);
     } catch (const std::exception& e) {
         std::cerr << "tessera compare: error: " << e.what() << "\n";
         return 2;
@@ -153,21 +133,21 @@ int run_compare(const CompareOptions& o) {
                              o.images[1], r.width, r.height);
     for (const auto& c : r.channels) std::cout << " " << c;
     std::cout << ")\n";
-    std::cout << fmt::format("  Mean error = {:.6g}\n  RMS error = {:.6g}\n  Peak SNR = {:.6g}\n"
-                             "  Max error  = {:.6g} @ ({}, {}, {})\n  Relative MSE = {:.6g}\n",
-                             r.mean_error, r.rms_error, r.psnr, r.max_error, r.max_x, r.max_y,
-                             r.max_channel, r.rel_mse);
+    std::cout << fmt::format(
+        "  Mean error = {:.6g}\n  RMS error = {:.6g}\n  Peak SNR = {:.6g}\n"
+        "  Max error  = {:.6g} @ ({}, {}, {})\n  Relative MSE = {:.6g}\n",
+        r.mean_error, r.rms_error, r.psnr, r.max_error, r.max_x, r.max_y, r.max_channel, r.rel_mse);
     std::cout << fmt::format("  {} pixels ({:.4g}%) over {}\n  {} pixels ({:.4g}%) over {}\n",
-                             r.warn_pixels, r.warn_percent, o.t.warn, r.fail_pixels,
-                             r.fail_percent, o.t.fail);
+                             r.warn_pixels, r.warn_percent, o.t.warn, r.fail_pixels, r.fail_percent,
+                             o.t.fail);
     if (r.nonfinite) std::cout << fmt::format("  {} non-finite values\n", r.nonfinite);
     CompareStatus status = r.status;
     std::unique_ptr<ZTestResult> zt;
     if (!o.variance.empty()) {
         ZTestOptions z = o.z;
         z.test_spp = o.spp > 0 ? o.spp : attribute_number(a, "tessera:spp");
-        z.reference_spp = o.reference_spp > 0 ? o.reference_spp
-                                              : attribute_number(var, "tessera:reference_spp");
+        z.reference_spp =
+            o.reference_spp > 0 ? o.reference_spp : attribute_number(var, "tessera:reference_spp");
         try {
             zt = std::make_unique<ZTestResult>(z_test(a, b, var, z, channels));
         } catch (const std::exception& e) {
@@ -208,8 +188,9 @@ Command add_compare_command(CLI::App& app) {
     auto opts = std::make_shared<CompareOptions>();
     CompareOptions& o = *opts;
     CLI::App* sub = app.add_subcommand(
-        "compare", "Compare image A (test) with B (reference); exit 0 pass, 1 warn, 2 fail, "
-                   "3 size mismatch, 4 unreadable (as idiff)");
+        "compare",
+        "Compare image A (test) with B (reference); exit 0 pass, 1 warn, 2 fail, "
+        "3 size mismatch, 4 unreadable (as idiff)");
     sub->add_option("images", o.images, "A B (with --make-variance: the K runs)")->required();
     sub->add_option("--fail", o.t.fail, "Fail threshold on |a - b| (1e-6)");
     sub->add_option("--failrelative", o.t.fail_relative,

@@ -3,17 +3,16 @@
 #include "app/image_compare.h"
 
 #include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
-#include <limits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "spectral/color.h"
 
@@ -21,11 +20,16 @@ namespace tessera {
 
 const char* to_string(CompareStatus s) {
     switch (s) {
-        case CompareStatus::kPass: return "PASS";
-        case CompareStatus::kWarn: return "WARNING";
-        case CompareStatus::kFail: return "FAILURE";
-        case CompareStatus::kSizeMismatch: return "SIZE MISMATCH";
-        case CompareStatus::kUnreadable: return "UNREADABLE";
+        case CompareStatus::kPass:
+            return "PASS";
+        case CompareStatus::kWarn:
+            return "WARNING";
+        case CompareStatus::kFail:
+            return "FAILURE";
+        case CompareStatus::kSizeMismatch:
+            return "SIZE MISMATCH";
+        case CompareStatus::kUnreadable:
+            return "UNREADABLE";
     }
     return "?";
 }
@@ -73,19 +77,20 @@ CompareResult compare_images(const ImageData& a, const ImageData& b, const Compa
     r.height = a.height;
     if (a.width != b.width || a.height != b.height) {
         r.status = CompareStatus::kSizeMismatch;
-        r.message = fmt::format("sizes differ: {}x{} vs {}x{}", a.width, a.height, b.width,
-                                b.height);
+        r.message =
+            fmt::format("sizes differ: {}x{} vs {}x{}", a.width, a.height, b.width, b.height);
         return r;
     }
     const auto m = match_channels(a, b, channels);
     if (m.empty()) {
         r.status = CompareStatus::kSizeMismatch;
-        r.message = "no channel to compare (names differ and counts differ, or --channels names a "
-                    "channel one image lacks)";
+        r.message =
+            "no channel to compare (names differ and counts differ, or --channels names a "
+            "channel one image lacks)";
         return r;
     }
     for (const auto& p : m) r.channels.push_back(a.channels[size_t(p.first)]);
-    double sum = 0, sum2 = 0, rel = 0;
+    double sum = 0, sum2 = 0, rel = 0, peak = 0;
     for (int j = 0; j < a.height; ++j)
         for (int i = 0; i < a.width; ++i) {
             bool failed = false, warned = false;
@@ -101,6 +106,7 @@ CompareResult compare_images(const ImageData& a, const ImageData& b, const Compa
                 }
                 sum += e;
                 sum2 += e * e;
+                peak = std::max({peak, std::abs(va), std::abs(vb)});
                 rel += e * e / (vb * vb + 0.01);
                 if (e > r.max_error) {
                     r.max_error = e;
@@ -120,7 +126,9 @@ CompareResult compare_images(const ImageData& a, const ImageData& b, const Compa
     r.mean_error = sum / n;
     r.rms_error = std::sqrt(sum2 / n);
     r.rel_mse = rel / n;
-    r.psnr = r.rms_error > 0 ? 20 * std::log10(1 / r.rms_error)
+    // idiff's peak is the largest value of either image (1 for an all-zero pair).
+    if (!(peak > 0)) peak = 1;
+    r.psnr = r.rms_error > 0 ? 20 * std::log10(peak / r.rms_error)
                              : std::numeric_limits<double>::infinity();
     r.fail_percent = pixels > 0 ? 100.0 * double(r.fail_pixels) / pixels : 0;
     r.warn_percent = pixels > 0 ? 100.0 * double(r.warn_pixels) / pixels : 0;
@@ -151,11 +159,10 @@ double normal_two_sided_quantile(double p) {
 
 ZTestResult z_test(const ImageData& a, const ImageData& b, const ImageData& v,
                    const ZTestOptions& o, const std::vector<std::string>& channels) {
-    if (a.width != b.width || a.height != b.height || v.width != b.width ||
-        v.height != b.height)
-        throw std::invalid_argument(fmt::format(
-            "z-test: sizes differ (test {}x{}, reference {}x{}, variance {}x{})", a.width,
-            a.height, b.width, b.height, v.width, v.height));
+    if (a.width != b.width || a.height != b.height || v.width != b.width || v.height != b.height)
+        throw std::invalid_argument(
+            fmt::format("z-test: sizes differ (test {}x{}, reference {}x{}, variance {}x{})",
+                        a.width, a.height, b.width, b.height, v.width, v.height));
     if (!(o.test_spp > 0))
         throw std::invalid_argument("z-test: the test image's spp is unknown (give --spp)");
     const auto m = match_channels(a, b, channels);
@@ -240,6 +247,24 @@ ImageData image_from_film(const Film& film) {
     return d;
 }
 
+void write_image_exr(const std::string& path, const ImageData& im) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
+    OIIO::ImageSpec spec(im.width, im.height, int(im.channels.size()), OIIO::TypeDesc::FLOAT);
+    spec.channelnames = im.channels;
+    spec.x = im.x0;
+    spec.y = im.y0;
+    spec.full_x = im.display_x0;
+    spec.full_y = im.display_y0;
+    spec.full_width = im.display_width > 0 ? im.display_width : im.width;
+    spec.full_height = im.display_height > 0 ? im.display_height : im.height;
+    spec.attribute("compression", "zip");
+    for (const auto& [k, v] : im.attributes) spec.attribute(k, v);
+    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, im.pixels.data()))
+        throw std::runtime_error("cannot write '" + path + "': " + out->geterror());
+    out->close();
+}
+
 namespace {
 
 void write_png8(const std::string& path, int w, int h, const std::vector<uint8_t>& rgb) {
@@ -276,10 +301,14 @@ std::array<uint8_t, 3> heat(double t) {
 std::string html_escape(const std::string& s) {
     std::string o;
     for (char c : s) {
-        if (c == '<') o += "&lt;";
-        else if (c == '>') o += "&gt;";
-        else if (c == '&') o += "&amp;";
-        else o += c;
+        if (c == '<')
+            o += "&lt;";
+        else if (c == '>')
+            o += "&gt;";
+        else if (c == '&')
+            o += "&amp;";
+        else
+            o += c;
     }
     return o;
 }
@@ -295,14 +324,16 @@ void write_compare_report(const std::string& dir, const std::string& name_a,
     const auto m = match_channels(a, b, res.channels);
     // Heatmap: yellow where a pixel reaches the fail threshold (or the critical z).
     std::vector<uint8_t> heat_px(size_t(w) * h * 3);
-    const double unit = zt ? zt->z_critical : (t.fail > 0 ? t.fail : std::max(res.max_error, 1e-30));
+    const double unit =
+        zt ? zt->z_critical : (t.fail > 0 ? t.fail : std::max(res.max_error, 1e-30));
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
             double e = 0;
             if (zt) {
                 e = zt->z[size_t(j) * w + i];
             } else {
-                for (const auto& [ca, cb] : m) e = std::max(e, double(std::abs(at(a, i, j, ca) - at(b, i, j, cb))));
+                for (const auto& [ca, cb] : m)
+                    e = std::max(e, double(std::abs(at(a, i, j, ca) - at(b, i, j, cb))));
             }
             const auto c = heat(e / unit);
             std::memcpy(&heat_px[(size_t(j) * w + i) * 3], c.data(), 3);
@@ -358,9 +389,8 @@ void write_compare_report(const std::string& dir, const std::string& name_a,
                                       res.warn_percent, t.warn, t.warn_relative));
     if (zt) {
         row("z-test", std::string(zt->pass ? "PASS" : "FAILURE"));
-        row("per-value level (Šidák)",
-            fmt::format("{:.3g} over {} tests, |z| critical {:.3f}", zt->alpha_per_test,
-                        zt->tests, zt->z_critical));
+        row("per-value level (Šidák)", fmt::format("{:.3g} over {} tests, |z| critical {:.3f}",
+                                                   zt->alpha_per_test, zt->tests, zt->z_critical));
         row("rejected", fmt::format("{} ({:.4f} %)", zt->rejected, zt->rejected_percent));
         row("max |z|", fmt::format("{:.3f} at ({}, {}) channel {}", zt->max_abs_z, zt->max_x,
                                    zt->max_y, html_escape(zt->max_channel)));

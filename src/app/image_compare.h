@@ -46,13 +46,15 @@ struct CompareResult {
     std::string message;                ///< why, for kSizeMismatch / kUnreadable
     std::vector<std::string> channels;  ///< the compared channels (names in A)
     int width = 0, height = 0;
-    uint64_t values = 0;                ///< pixels × compared channels
-    double mean_error = 0;              ///< mean |a − b| over all compared values
-    double rms_error = 0;               ///< sqrt(mean (a − b)²)
-    double max_error = 0;               ///< largest |a − b|
-    int max_x = 0, max_y = 0;           ///< image coordinates of max_error
-    std::string max_channel;            ///< channel of max_error
-    double psnr = 0;                    ///< 20·log10(1 / rms_error) dB (peak 1, as idiff); +inf if equal
+    uint64_t values = 0;       ///< pixels × compared channels
+    double mean_error = 0;     ///< mean |a − b| over all compared values
+    double rms_error = 0;      ///< sqrt(mean (a − b)²)
+    double max_error = 0;      ///< largest |a − b|
+    int max_x = 0, max_y = 0;  ///< image coordinates of max_error
+    std::string max_channel;   ///< channel of max_error
+    /// 20·log10(peak / rms_error) dB, peak = the largest |value| of either image (as idiff 2.4);
+    /// +inf when the images are equal.
+    double psnr = 0;
     /// Relative MSE: mean of (a − b)² / (b² + 0.01), B taken as the reference (the ε = 0.01
     /// regularisation of Rousselle et al. and most denoising papers).
     double rel_mse = 0;
@@ -84,18 +86,18 @@ struct ZTestOptions {
 
 struct ZTestResult {
     bool pass = true;
-    uint64_t tests = 0;              ///< M = pixels × channels
-    double alpha_per_test = 0;       ///< Šidák-corrected level
-    double z_critical = 0;           ///< two-sided normal quantile of alpha_per_test
-    uint64_t rejected = 0;           ///< values with |z| > z_critical
+    uint64_t tests = 0;         ///< M = pixels × channels
+    double alpha_per_test = 0;  ///< Šidák-corrected level
+    double z_critical = 0;      ///< two-sided normal quantile of alpha_per_test
+    uint64_t rejected = 0;      ///< values with |z| > z_critical
     double rejected_percent = 0;
     double max_abs_z = 0;
     int max_x = 0, max_y = 0;
     std::string max_channel;
-    std::vector<double> channel_z;   ///< aggregate Z per channel (empty when not run)
-    double aggregate_z_critical = 0; ///< Šidák over the channels at the same α
+    std::vector<double> channel_z;    ///< aggregate Z per channel (empty when not run)
+    double aggregate_z_critical = 0;  ///< Šidák over the channels at the same α
     bool aggregate_pass = true;
-    std::vector<float> z;            ///< |z| per pixel (max over channels), row-major
+    std::vector<float> z;  ///< |z| per pixel (max over channels), row-major
 };
 
 /// The channels of A to compare with B: `wanted` (names that must exist in both) when given;
@@ -125,6 +127,10 @@ double normal_two_sided_quantile(double p);
 /// terminating NUL) and then the float bits of every pixel of the data window, channel-
 /// interleaved — as 16 lower-case hex digits.
 std::string image_hash_hex(const ImageData& image);
+
+/// Writes the image as a FLOAT EXR (ZIP) with its channel names, data/display windows and
+/// string attributes. Throws std::runtime_error naming the path.
+void write_image_exr(const std::string& path, const ImageData& image);
 
 /// ImageData holding the film as write_exr would store it (channels of film_readout).
 ImageData image_from_film(const Film& film);

@@ -2,15 +2,25 @@
 // EXR / PNG / partial / stats, with SIGINT/SIGTERM writing what is rendered before exiting.
 #include "app/render_command.h"
 
+#include <fcntl.h>
+#include <poll.h>
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -22,6 +32,10 @@
 #include "film/partial_file.h"
 #include "film/png_io.h"
 #include "film/splatter.h"
+#include "ipc/control_queue.h"
+#include "ipc/render_registry.h"
+#include "ipc/terminal.h"
+#include "ipc/tev_client.h"
 #include "render/image_sampler.h"
 #include "scene/parser.h"
 #include "scene/scene_builder.h"
@@ -71,38 +85,72 @@ std::string scene_hash(const SceneDesc& desc) {
     return fmt::format("{:016x}", h);
 }
 
-void ignore_signal(int) {}
+// The stop signal that arrived (0: none yet) and a self-pipe that wakes SignalWatcher. A handler
+// rather than sigtimedwait alone: threads that libraries start before main() (e.g. a logging
+// thread pool) do not have the signals blocked, and a process-directed signal may land on one
+// of them — with a handler it is still seen, whichever thread runs it.
+volatile sig_atomic_t g_stop_signal = 0;
+int g_signal_pipe[2] = {-1, -1};
 
-/// Blocks SIGINT/SIGTERM in the calling thread, so every thread created afterwards (Embree's
-/// and TBB's included) inherits the mask and the signals wait for SignalWatcher. A disposition
-/// of SIG_IGN inherited from a non-interactive shell is replaced, since an ignored signal is
-/// discarded even while blocked.
+void on_stop_signal(int sig) {
+    if (g_stop_signal == 0) g_stop_signal = sig;
+    const int saved = errno;
+    const char b = 1;
+    if (g_signal_pipe[1] >= 0) {
+        const ssize_t n = write(g_signal_pipe[1], &b, 1);  // full pipe: already woken
+        (void)n;
+    }
+    errno = saved;
+}
+
+/// Installs the SIGINT/SIGTERM handler (replacing a SIG_IGN inherited from a non-interactive
+/// shell) and blocks both in the calling thread, so every thread created afterwards (Embree's,
+/// TBB's and ours) inherits the mask and the handler runs outside the render's hot threads.
 void block_stop_signals() {
+    if (g_signal_pipe[0] < 0 && pipe2(g_signal_pipe, O_CLOEXEC | O_NONBLOCK) != 0) {
+        g_signal_pipe[0] = g_signal_pipe[1] = -1;
+    }
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
     sigset_t set;
     sigemptyset(&set);
     sigaddset(&set, SIGINT);
     sigaddset(&set, SIGTERM);
-    signal(SIGINT, ignore_signal);
-    signal(SIGTERM, ignore_signal);
     pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
-/// Turns SIGINT/SIGTERM (blocked by block_stop_signals) into a write-and-exit request.
+/// Turns SIGINT/SIGTERM into a write-and-exit request. Its thread is the one of ours that
+/// accepts the signals; it polls the self-pipe the handler writes to.
 class SignalWatcher {
 public:
     explicit SignalWatcher(ImageSampler& sampler) : sampler_(sampler) {
-        sigemptyset(&set_);
-        sigaddset(&set_, SIGINT);
-        sigaddset(&set_, SIGTERM);
         thread_ = std::thread([this] {
+            sigset_t set;
+            sigemptyset(&set);
+            sigaddset(&set, SIGINT);
+            sigaddset(&set, SIGTERM);
+            pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
+            bool requested = false;
             while (!done_.load()) {
-                timespec ts{0, 100'000'000};
-                const int sig = sigtimedwait(&set_, nullptr, &ts);
-                if (sig == SIGINT || sig == SIGTERM) {
+                pollfd pfd{g_signal_pipe[0], POLLIN, 0};
+                poll(&pfd, g_signal_pipe[0] >= 0 ? 1 : 0, 100);
+                char buf[16];
+                if (g_signal_pipe[0] >= 0) {
+                    const ssize_t n = read(g_signal_pipe[0], buf, sizeof buf);  // drain wakeups
+                    (void)n;
+                }
+                const int sig = g_stop_signal;
+                if (sig != 0 && !requested) {
+                    requested = true;
                     signal_.store(sig);
                     sampler_.request(TaskType::kWriteExit);
                 }
             }
+            pthread_sigmask(SIG_BLOCK, &set, nullptr);
         });
     }
     ~SignalWatcher() {
@@ -113,7 +161,6 @@ public:
 
 private:
     ImageSampler& sampler_;
-    sigset_t set_;
     std::thread thread_;
     std::atomic<bool> done_{false};
     std::atomic<int> signal_{0};
@@ -291,7 +338,305 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
 
 namespace {
 
-int render(const RenderCommandOptions& o) {
+/// Options as key=value (keys are the long flag names), so a checkpoint can carry them and a
+/// resume can let the flags given on its command line override them one by one.
+std::map<std::string, std::string> option_map(const RenderCommandOptions& o) {
+    std::map<std::string, std::string> m;
+    auto opt_u64 = [](const std::optional<uint64_t>& v) { return v ? std::to_string(*v) : ""; };
+    m["scene"] = o.scene;
+    m["output"] = o.output;
+    m["png"] = o.png;
+    m["spp"] = opt_u64(o.spp);
+    m["seed"] = opt_u64(o.seed);
+    m["threads"] = o.threads ? std::to_string(*o.threads) : "";
+    m["resolution"] = o.resolution;
+    m["spectrum"] = o.spectrum;
+    m["integrator"] = o.integrator;
+    m["maxdepth"] = o.max_depth ? std::to_string(*o.max_depth) : "";
+    m["sampler"] = o.sampler;
+    m["tile-size"] = std::to_string(o.tile_size);
+    m["tile-multiplier"] = fmt::format("{:.17g}", o.tile_multiplier);
+    m["filter"] = o.filter;
+    m["filter-radius"] = o.filter_radius ? fmt::format("{:.9g}", *o.filter_radius) : "";
+    m["crop"] = o.crop;
+    m["pixel"] = o.pixel;
+    m["sample-range"] = o.sample_range;
+    m["exposure"] = fmt::format("{:.9g}", o.exposure);
+    m["tonemap"] = o.tonemap;
+    m["half"] = o.half ? "1" : "0";
+    m["lenient"] = o.lenient ? "1" : "0";
+    m["checkpoint"] = o.checkpoint;
+    m["checkpoint-every"] = fmt::format("{:.17g}", o.checkpoint_every);
+    return m;
+}
+
+void apply_option(RenderCommandOptions& o, const std::string& k, const std::string& v) {
+    auto u64 = [&]() -> std::optional<uint64_t> {
+        if (v.empty()) return std::nullopt;
+        return std::stoull(v);
+    };
+    if (k == "scene") o.scene = v;
+    else if (k == "output") o.output = v;
+    else if (k == "png") o.png = v;
+    else if (k == "spp") o.spp = u64();
+    else if (k == "seed") o.seed = u64();
+    else if (k == "threads") o.threads = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
+    else if (k == "resolution") o.resolution = v;
+    else if (k == "spectrum") o.spectrum = v;
+    else if (k == "integrator") o.integrator = v;
+    else if (k == "maxdepth") o.max_depth = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
+    else if (k == "sampler") o.sampler = v;
+    else if (k == "tile-size") o.tile_size = std::stoi(v);
+    else if (k == "tile-multiplier") o.tile_multiplier = std::stod(v);
+    else if (k == "filter") o.filter = v;
+    else if (k == "filter-radius")
+        o.filter_radius = v.empty() ? std::nullopt : std::optional<float>(std::stof(v));
+    else if (k == "crop") o.crop = v;
+    else if (k == "pixel") o.pixel = v;
+    else if (k == "sample-range") o.sample_range = v;
+    else if (k == "exposure") o.exposure = std::stof(v);
+    else if (k == "tonemap") o.tonemap = v;
+    else if (k == "half") o.half = v == "1";
+    else if (k == "lenient") o.lenient = v == "1";
+    else if (k == "checkpoint") o.checkpoint = v;
+    else if (k == "checkpoint-every") o.checkpoint_every = std::stod(v);
+}
+
+constexpr const char* kCheckpointMagic = "tessera-checkpoint 1";
+
+/// The checkpoint's extra blob: magic line, `opt.<flag>=value` lines, the picture's identity
+/// and the per-window counts ("windows=c0,c1,...").
+std::string checkpoint_extra(const RenderCommandOptions& o, const std::map<std::string,
+                             std::string>& identity, const std::vector<uint64_t>& counts) {
+    std::string s = std::string(kCheckpointMagic) + "\n";
+    for (const auto& [k, v] : option_map(o)) s += "opt." + k + "=" + v + "\n";
+    for (const auto& [k, v] : identity) s += "id." + k + "=" + v + "\n";
+    s += "windows=";
+    for (size_t i = 0; i < counts.size(); ++i) s += (i ? "," : "") + std::to_string(counts[i]);
+    return s + "\n";
+}
+
+struct Checkpoint {
+    explicit Checkpoint(PartialFile f) : file(std::move(f)) {}
+    PartialFile file;
+    std::map<std::string, std::string> options, identity;
+    std::vector<uint64_t> windows;
+};
+
+Checkpoint read_checkpoint(const std::string& path) {
+    Checkpoint c = [&] {
+        try {
+            return Checkpoint(read_partial(path));
+        } catch (const std::exception& e) {
+            throw FlagError(std::string("--resume: ") + e.what());
+        }
+    }();
+    std::istringstream in(c.file.info.extra);
+    std::string line;
+    if (!std::getline(in, line) || line != kCheckpointMagic)
+        throw FlagError("--resume: " + path + " is not a tessera checkpoint (a partial file?)");
+    while (std::getline(in, line)) {
+        const size_t eq = line.find('=');
+        if (eq == std::string::npos) continue;
+        const std::string k = line.substr(0, eq), v = line.substr(eq + 1);
+        if (k.rfind("opt.", 0) == 0) c.options[k.substr(4)] = v;
+        else if (k.rfind("id.", 0) == 0) c.identity[k.substr(3)] = v;
+        else if (k == "windows") {
+            std::stringstream ss(v);
+            std::string item;
+            while (std::getline(ss, item, ',')) c.windows.push_back(std::stoull(item));
+        }
+    }
+    return c;
+}
+
+/// What makes two renders the same picture (checked on resume, named in the refusal).
+std::map<std::string, std::string> picture_identity(const RenderJob& job, const Film& film,
+                                                    const RenderCommandOptions& o) {
+    const IntRect& r = job.region;
+    return {{"scene_hash", job.scene_hash},
+            {"seed", std::to_string(job.seed)},
+            {"filter", film.metadata().at("filter")},
+            {"integrator", film.metadata().at("integrator")},
+            {"spectrum", job.layout.preset},
+            {"resolution", fmt::format("{}x{}", job.width, job.height)},
+            {"region", fmt::format("{},{},{},{}", r.x0, r.y0, r.x1, r.y1)},
+            {"tile-size", std::to_string(o.tile_size)},
+            {"sample_begin", std::to_string(job.sample_begin)}};
+}
+
+// Control requests from `tessera ctl` carry a reply token ahead of their path, so the merge
+// thread can answer once the write is done: "\x01<token>\x02<path>".
+std::string tokened(uint64_t token, const std::string& path) {
+    return "\x01" + std::to_string(token) + "\x02" + path;
+}
+std::pair<uint64_t, std::string> untoken(const std::string& payload) {
+    if (payload.size() < 2 || payload[0] != '\x01') return {0, payload};
+    const size_t end = payload.find('\x02');
+    if (end == std::string::npos) return {0, payload};
+    return {std::strtoull(payload.c_str() + 1, nullptr, 10), payload.substr(end + 1)};
+}
+
+/// Live numbers for `ctl status` / `ctl list`, written by the merge thread, read by others.
+struct LiveStatus {
+    std::atomic<uint64_t> samples_done{0}, samples_total{0}, spp_done{0};
+    std::atomic<double> rate{0}, eta{-1}, elapsed{0};
+};
+
+/// The control thread: polls this process's messages on the user's queue (never blocking the
+/// render), answers `status` itself and turns the other commands into sampler requests whose
+/// replies the merge thread sends after the write (reply()).
+class ControlServer {
+public:
+    ControlServer(ImageSampler& sampler, std::function<std::string()> status)
+        : sampler_(sampler), status_(std::move(status)), pid_(getpid()),
+          start_(process_start_time(pid_)) {
+        try {
+            queue_ = std::make_unique<ControlQueue>();
+        } catch (const std::exception& e) {
+            std::cerr << ("tessera: warning: " + std::string(e.what()) +
+                          "; `tessera ctl` cannot reach this render\n");
+            return;
+        }
+        const int purged = queue_->purge_stale(pid_, start_);
+        if (purged > 0)
+            std::cerr << fmt::format("tessera: purged {} stale control message(s)\n", purged);
+        thread_ = std::thread([this] { loop(); });
+    }
+    ~ControlServer() {
+        done_.store(true);
+        if (thread_.joinable()) thread_.join();
+        if (queue_) queue_->purge_stale(pid_, 0);  // nothing addressed to us outlives us
+    }
+    uint64_t start_time() const { return start_; }
+
+    /// Merge thread: answers the request behind `token` (0: none, e.g. a key or a signal).
+    void reply(uint64_t token, bool ok, const std::string& text) {
+        if (token == 0 || !queue_) return;
+        ControlMessage req;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            auto it = pending_.find(token);
+            if (it == pending_.end()) return;
+            req = it->second;
+            pending_.erase(it);
+        }
+        send_reply(req, ok, text);
+    }
+
+private:
+    void send_reply(const ControlMessage& req, bool ok, const std::string& text) {
+        ControlMessage r;
+        r.reply = true;
+        r.to_pid = req.from_pid;
+        r.to_start = req.from_start;
+        r.from_pid = pid_;
+        r.from_start = start_;
+        r.seq = req.seq;
+        r.ok = ok;
+        r.command = req.command;
+        r.argument = text;
+        if (!queue_->send(r))  // a full queue loses the reply, never stalls the render
+            std::cerr << ("tessera: warning: could not reply to tessera ctl (PID " +
+                          std::to_string(req.from_pid) + "): " + std::strerror(errno) + "\n");
+    }
+    void loop() {
+        while (!done_.load()) {
+            std::optional<ControlMessage> m = queue_->receive(pid_);
+            if (!m) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                continue;
+            }
+            handle(*m);
+        }
+    }
+    void handle(const ControlMessage& m) {
+        if (m.command.empty()) {
+            std::cerr << ("tessera: warning: ignored a " + m.argument + "\n");
+            return;
+        }
+        if (m.reply) {
+            std::cerr << "tessera: warning: ignored a stray control reply\n";
+            return;
+        }
+        if (m.to_start != start_) {
+            std::cerr << fmt::format("tessera: ignored a control message for an earlier process "
+                                     "with PID {} (start time {}, this one {})\n",
+                                     pid_, m.to_start, start_);
+            return;
+        }
+        TaskType type;
+        if (m.command == "status") {
+            send_reply(m, true, status_());
+            return;
+        } else if (m.command == "save") {
+            type = TaskType::kWriteSnapshot;
+        } else if (m.command == "preview") {
+            type = TaskType::kWritePreview;
+        } else if (m.command == "tev") {
+            type = TaskType::kTevConnect;
+        } else if (m.command == "stop") {
+            type = TaskType::kWriteExit;
+        } else {
+            std::cerr << ("tessera: warning: ignored unknown control command \"" + m.command +
+                          "\"\n");
+            send_reply(m, false, "unknown command \"" + m.command + "\"");
+            return;
+        }
+        uint64_t token;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            token = ++next_token_;
+            pending_[token] = m;
+        }
+        sampler_.request(type, tokened(token, m.argument));
+    }
+
+    ImageSampler& sampler_;
+    std::function<std::string()> status_;
+    const pid_t pid_;
+    const uint64_t start_;
+    std::unique_ptr<ControlQueue> queue_;
+    std::mutex mutex_;
+    std::map<uint64_t, ControlMessage> pending_;
+    uint64_t next_token_ = 0;
+    std::atomic<bool> done_{false};
+    std::thread thread_;
+};
+
+std::string replace_extension(const std::string& path, const std::string& ext) {
+    const size_t slash = path.find_last_of('/');
+    const size_t dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ext;
+    return path.substr(0, dot) + ext;
+}
+
+int render(const RenderCommandOptions& cmdline) {
+    // ---- resume: the checkpoint's options, overridden by the flags given now ----
+    RenderCommandOptions o = cmdline;
+    std::optional<Checkpoint> ck;
+    if (!cmdline.resume.empty()) {
+        ck = read_checkpoint(cmdline.resume);
+        RenderCommandOptions merged;
+        for (const auto& [k, v] : ck->options) apply_option(merged, k, v);
+        const auto now = option_map(cmdline);
+        for (const std::string& k : cmdline.given)
+            if (now.count(k)) apply_option(merged, k, now.at(k));
+        if (!cmdline.scene.empty()) merged.scene = cmdline.scene;
+        merged.quiet = cmdline.quiet;
+        merged.tev = cmdline.tev;
+        merged.stats_json = cmdline.stats_json;
+        merged.resume = cmdline.resume;
+        if (merged.checkpoint.empty()) merged.checkpoint = cmdline.resume;
+        o = merged;
+    }
+    if (o.scene.empty()) throw FlagError("a scene file is required (or --resume CHECKPOINT)");
+    if (!(o.checkpoint_every > 0))
+        throw FlagError("--checkpoint-every: must be > 0 seconds");
+    if ((!o.checkpoint.empty() || ck) && o.sampler == "stochastic")
+        throw FlagError("--checkpoint/--resume need the tiled sampler: the stochastic sampler "
+                        "keeps no per-window sample counts");
+
     std::unique_ptr<RenderJob> job = make_render_job(o);
     const RenderSource& source = *job->source;
     const Splatter& splatter = *job->splatter;
@@ -326,6 +671,7 @@ int render(const RenderCommandOptions& o) {
     md["scene"] = o.scene;
     md["scene_hash"] = shash;
     md["version"] = TESSERA_VERSION;
+    const std::map<std::string, std::string> identity = picture_identity(*job, film, o);
 
     std::string output = o.output.empty() ? (partial ? st.filename + ".tspart" : st.filename) : o.output;
     TonemapOptions tm;
@@ -343,7 +689,47 @@ int render(const RenderCommandOptions& o) {
     so.sample_end = unlimited ? sample_begin + 1 : sample_end;
     so.unlimited = unlimited;
 
-    auto write_outputs = [&](const Film& f, double seconds) {
+    if (ck) {
+        // Refuse anything that would make the continued sums a different picture.
+        std::vector<std::pair<std::string, std::string>> checks(identity.begin(), identity.end());
+        std::stable_partition(checks.begin(), checks.end(),
+                              [](const auto& kv) { return kv.first == "scene_hash"; });
+        for (const auto& [k, v] : checks) {
+            const auto it = ck->identity.find(k);
+            const std::string was = it == ck->identity.end() ? "(none)" : it->second;
+            if (was != v)
+                throw FlagError(fmt::format(
+                    "--resume: {} does not belong to this render: its {} is {}, this render's "
+                    "is {}{}",
+                    o.resume, k, was, v,
+                    k == "scene_hash" ? " (another scene, or the scene file changed)" : ""));
+        }
+        const std::vector<IntRect> windows = make_windows(
+            sample_pixels_for(film.region(), film.full().intersect(splatter.image()),
+                              splatter.border()),
+            o.tile_size);
+        if (ck->windows.size() != windows.size() || !(ck->file.film.region() == film.region()) ||
+            ck->file.film.layout().channels() != layout.channels())
+            throw FlagError("--resume: " + o.resume + " has another window or channel layout");
+        const uint64_t have = *std::max_element(ck->windows.begin(), ck->windows.end());
+        if (!unlimited && have > sample_end - sample_begin)
+            throw FlagError(fmt::format("--resume: {} already holds {} spp in some windows, more "
+                                        "than the {} asked for",
+                                        o.resume, have, sample_end - sample_begin));
+        film.accum() = ck->file.film.accum();
+        so.window_start = ck->windows;
+    }
+
+    ImageSampler sampler;
+    LiveStatus live;
+    const pid_t pid = getpid();
+    const std::string checkpoint_on_stop =
+        so.kind == SamplerOptions::Kind::kTiled
+            ? (o.checkpoint.empty() ? output + ".checkpoint" : o.checkpoint)
+            : "";
+
+    auto write_outputs = [&](const Film& f, double seconds, const std::string& exr_path,
+                             const std::string& png_path) {
         Film copy = f;  // metadata for this write
         copy.metadata()["render_seconds"] = fmt::format("{:.3f}", seconds);
         copy.metadata()["overflows"] = std::to_string(f.accum().overflows());
@@ -356,26 +742,215 @@ int render(const RenderCommandOptions& o) {
             pi.sample_begin = sample_begin;
             pi.sample_end = sample_end;
             pi.spp = sample_end - sample_begin;
-            write_partial(output, copy, pi);
+            write_partial(exr_path, copy, pi);
         } else {
-            write_exr(output, copy, eo);
+            write_exr(exr_path, copy, eo);
         }
-        if (!o.png.empty()) write_png(o.png, copy, tm);
+        if (!png_path.empty()) write_png(png_path, copy, tm);
+    };
+    // Merge thread (or after run()): the raw sums with the per-window counts they hold.
+    auto write_checkpoint = [&](const Film& f, const std::string& path) {
+        if (path.empty() || so.kind != SamplerOptions::Kind::kTiled) return;
+        const std::vector<uint64_t>& counts = sampler.window_samples();
+        PartialInfo pi;
+        pi.scene_hash = shash;
+        pi.seed = seed;
+        pi.filter = f.metadata().at("filter");
+        pi.integrator = f.metadata().at("integrator");
+        pi.sample_begin = sample_begin;
+        pi.sample_end = unlimited ? 0 : sample_end;
+        pi.spp = counts.empty() ? 0 : *std::min_element(counts.begin(), counts.end());
+        pi.extra = checkpoint_extra(o, identity, counts);
+        write_partial(path, f, pi);  // temp file + rename: a crash keeps the previous one
     };
 
-    ImageSampler sampler;
+    const uint64_t target_spp = unlimited ? 0 : sample_end - sample_begin;
+    auto status_text = [&] {
+        return fmt::format(
+            "pid {} scene {} spp {}/{} samples/s {:.4g} eta {} elapsed {:.1f}s output {}", pid,
+            o.scene, live.spp_done.load(), unlimited ? "unlimited" : std::to_string(target_spp),
+            live.rate.load(), live.eta.load() < 0 ? "-" : fmt::format("{:.0f}s", live.eta.load()),
+            live.elapsed.load(), output);
+    };
+    ControlServer control(sampler, status_text);
     SignalWatcher signals(sampler);
+    RenderEntry entry;
+    entry.pid = pid;
+    entry.start_time = control.start_time();
+    entry.scene = o.scene;
+    entry.output = output;
+    entry.spp_target = target_spp;
+    write_entry(entry);
+    struct EntryGuard {
+        pid_t pid;
+        ~EntryGuard() { remove_entry(pid); }
+    } entry_guard{pid};
+
+    // ---- live view ----
+    std::unique_ptr<TevClient> tev;
+    TevEndpoint tev_endpoint;
+    auto tev_connect = [&](const Film& f, const std::string& where) {
+        tev_endpoint = parse_tev_endpoint(where.empty() ? tev_endpoint.str() : where);
+        if (!tev) {
+            const std::string name = std::filesystem::path(output).filename().string();
+            tev = std::make_unique<TevClient>(name, f.region().width(), f.region().height(),
+                                              std::vector<std::string>{"R", "G", "B"});
+        }
+        tev->connect(tev_endpoint);
+    };
+    auto tev_send = [&](const Film& f, const IntRect& w) {
+        if (!tev || w.empty()) return;
+        std::vector<float> px;
+        px.reserve(size_t(w.width()) * size_t(w.height()) * 3);
+        for (int y = w.y0; y < w.y1; ++y)
+            for (int x = w.x0; x < w.x1; ++x) {
+                const Vec3d rgb = f.pixel_rgb(x, y);  // what film_readout writes as R, G, B
+                px.push_back(float(rgb.x));
+                px.push_back(float(rgb.y));
+                px.push_back(float(rgb.z));
+            }
+        const IntRect& r = f.region();
+        tev->update(w.x0 - r.x0, w.y0 - r.y0, w.width(), w.height(), std::move(px));
+    };
+    if (o.tev) {
+        try {
+            tev_endpoint = parse_tev_endpoint(*o.tev);
+        } catch (const std::invalid_argument& e) {
+            throw FlagError(std::string("--tev: ") + e.what());
+        }
+    }
+
     Progress progress(o.quiet);
     const auto t0 = std::chrono::steady_clock::now();
     auto seconds = [&] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     };
+    auto last_checkpoint = std::chrono::steady_clock::now();
+    auto last_registry = last_checkpoint;
+    const uint64_t area_pixels = [&] {
+        uint64_t a = 0;
+        for (const IntRect& w : make_windows(sample_pixels_for(film.region(),
+                                                               film.full().intersect(splatter.image()),
+                                                               splatter.border()),
+                                             o.tile_size))
+            a += uint64_t(w.width()) * uint64_t(w.height());
+        return a;
+    }();
+    const uint64_t samples_at_start = [&] {
+        uint64_t s = 0;
+        for (uint64_t c : so.window_start) s += c;
+        return s;
+    }();
+    (void)samples_at_start;
+    uint64_t samples_first = UINT64_MAX;  // progress count when this run started reporting
+    std::atomic<bool> stop_by_user{false};
+
     SamplerHooks hooks;
-    hooks.on_progress = [&](uint64_t done, uint64_t total) { progress.update(done, total); };
-    hooks.on_write = [&](const Film& f, TaskType, const std::string&) { write_outputs(f, seconds()); };
+    hooks.on_progress = [&](uint64_t done, uint64_t total) {
+        progress.update(done, total);
+        const double el = seconds();
+        if (samples_first == UINT64_MAX) samples_first = done;
+        const double rate = el > 0 ? double(done - std::min(done, samples_first)) / el : 0;
+        live.samples_done.store(done);
+        live.samples_total.store(total);
+        live.rate.store(rate);
+        live.elapsed.store(el);
+        live.eta.store(total > 0 && rate > 0 ? double(total - std::min(total, done)) / rate : -1);
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_registry > std::chrono::milliseconds(500) || done == total) {
+            last_registry = now;
+            const auto& counts = sampler.window_samples();
+            const uint64_t spp_done = counts.empty() ? (area_pixels ? done / area_pixels : 0)
+                                                     : *std::min_element(counts.begin(), counts.end());
+            live.spp_done.store(spp_done);
+            entry.spp_done = spp_done;
+            entry.samples_per_second = rate;
+            entry.eta_seconds = live.eta.load();
+            entry.elapsed_seconds = el;
+            write_entry(entry);
+        }
+    };
+    hooks.on_merged = [&](const Film& f, const IntRect& window) {
+        tev_send(f, window);
+        if (!o.checkpoint.empty() &&
+            std::chrono::steady_clock::now() - last_checkpoint >
+                std::chrono::duration<double>(o.checkpoint_every)) {
+            write_checkpoint(f, o.checkpoint);
+            last_checkpoint = std::chrono::steady_clock::now();
+        }
+    };
+    const std::string default_png =
+        o.png.empty() ? replace_extension(output, ".png") : o.png;
+    hooks.on_write = [&](const Film& f, TaskType type, const std::string& payload) {
+        const auto [token, path] = untoken(payload);
+        try {
+            switch (type) {
+                case TaskType::kWriteSnapshot: {
+                    const std::string out = path.empty() ? output : path;
+                    write_outputs(f, seconds(), out, path.empty() ? o.png : "");
+                    if (!o.quiet) std::cerr << ("\ntessera: wrote " + out + "\n");
+                    control.reply(token, true, "wrote " + out);
+                    break;
+                }
+                case TaskType::kWritePreview: {
+                    const std::string png = path.empty() ? default_png : path;
+                    write_outputs(f, seconds(), output, png);
+                    if (!o.quiet) std::cerr << ("\ntessera: wrote " + output + " and " + png + "\n");
+                    control.reply(token, true, "wrote " + output + " and " + png);
+                    break;
+                }
+                case TaskType::kTevConnect:
+                    tev_connect(f, path);
+                    tev_send(f, f.region());  // a (re)connect repaints the whole image
+                    control.reply(token, true, "connecting to tev at " + tev_endpoint.str());
+                    break;
+                case TaskType::kWriteExit: {
+                    if (signals.signal() == 0) stop_by_user.store(true);
+                    write_outputs(f, seconds(), output, o.png);
+                    write_checkpoint(f, checkpoint_on_stop);
+                    if (!o.quiet && !checkpoint_on_stop.empty())
+                        std::cerr << ("\ntessera: stopped; wrote " + output + " and checkpoint " +
+                                      checkpoint_on_stop + " (continue with: tessera render "
+                                      "--resume " + checkpoint_on_stop + ")\n");
+                    control.reply(token, true, "stopped; wrote " + output);
+                    break;
+                }
+                default:
+                    break;
+            }
+        } catch (const std::exception& e) {
+            // A failed write (bad path from ctl) must not end the render.
+            std::cerr << ("tessera: warning: " + std::string(e.what()) + "\n");
+            control.reply(token, false, e.what());
+        }
+    };
+    if (o.tev) sampler.request(TaskType::kTevConnect, *o.tev);
+
+    // Reads keys only when stdin is a TTY; its destructor (or a crash handler) restores the mode.
+    auto keys = std::make_unique<TerminalKeys>([&](char c) {
+            switch (c) {
+                case 's': sampler.request(TaskType::kWriteSnapshot); break;
+                case 'p': sampler.request(TaskType::kWritePreview); break;
+                case 't': sampler.request(TaskType::kTevConnect); break;
+                case 'q': sampler.request(TaskType::kWriteExit); break;
+                case 'h':
+                    std::cerr << "\nkeys: s save  p preview (EXR + PNG)  t connect tev  "
+                                 "q write and quit  h help\n";
+                    break;
+                default: break;
+            }
+        });
     SamplerStats stats = sampler.run(source, splatter, film, so, hooks);
+    keys.reset();  // terminal mode back before the summary is printed
     progress.finish();
-    if (!stats.stopped_early) write_outputs(film, stats.wall_seconds);
+    if (!stats.stopped_early) {
+        write_outputs(film, stats.wall_seconds, output, o.png);
+        if (!o.checkpoint.empty()) write_checkpoint(film, o.checkpoint);
+    }
+    if (tev) {
+        tev_send(film, film.region());
+        tev->flush(5.0);
+    }
 
     if (stats.dropped > 0)
         std::cerr << fmt::format(
@@ -404,6 +979,7 @@ int render(const RenderCommandOptions& o) {
                                  threads, o.sampler);
         std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
     }
+    if (stop_by_user.load()) return 0;
     if (signals.signal() == SIGINT) return 130;
     if (signals.signal() == SIGTERM) return 143;
     return 0;
@@ -477,7 +1053,7 @@ Command add_render_command(CLI::App& app) {
     auto opts = std::make_shared<RenderCommandOptions>();
     RenderCommandOptions& r = *opts;
     CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene to a spectral EXR");
-    render->add_option("scene", r.scene, "Scene file (pbrt-v4 format)")->required();
+    render->add_option("scene", r.scene, "Scene file (pbrt-v4 format; optional with --resume)");
     render->add_option("-o,--output", r.output,
                        "Output EXR (default: the Film's filename); with --sample-range, the partial file");
     render->add_option("--png", r.png, "Also write a tonemapped sRGB PNG");
@@ -515,7 +1091,23 @@ Command add_render_command(CLI::App& app) {
     render->add_flag("--half", r.half, "Write half-float EXR channels");
     render->add_flag("--lenient", r.lenient, "Unsupported scene parameters are warnings, not errors");
     render->add_flag("-q,--quiet", r.quiet, "No progress or summary output");
-    return {render, [opts] { return run_render_command(*opts); }};
+    render->add_option("--checkpoint", r.checkpoint,
+                       "Write the exact render state here periodically and on every stop");
+    render->add_option("--checkpoint-every", r.checkpoint_every,
+                       "Seconds between checkpoints (default 300)");
+    render->add_option("--resume", r.resume,
+                       "Continue a checkpoint (its options; flags given here override them)");
+    render->add_option("--tev", r.tev, "Live view in tev at HOST:PORT (default 127.0.0.1:14158)")
+        ->expected(0, 1)
+        ->default_str("");
+    return {render, [opts, render] {
+                opts->given.clear();
+                for (const CLI::Option* opt : render->get_options()) {
+                    if (opt->count() > 0 && !opt->get_lnames().empty())
+                        opts->given.push_back(opt->get_lnames().front());
+                }
+                return run_render_command(*opts);
+            }};
 }
 
 Command add_merge_command(CLI::App& app) {

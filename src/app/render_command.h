@@ -31,9 +31,18 @@ struct RenderCommandOptions {
     bool half = false;
     bool lenient = false;
     bool quiet = false;
+    std::string checkpoint;            ///< --checkpoint PATH (tiled sampler only)
+    double checkpoint_every = 300;     ///< --checkpoint-every SECONDS (> 0)
+    std::string resume;                ///< --resume PATH
+    std::optional<std::string> tev;    ///< --tev [HOST:PORT]; "" = the default address
+    /// Long names (without "--") of the flags given on the command line; with --resume they
+    /// override the checkpoint's options, everything else comes from the checkpoint.
+    std::vector<std::string> given;
 };
 
-/// Exit codes: 0 done, 2 bad input (scene, flags, files), 130/143 interrupted (image written).
+/// Exit codes: 0 done (or stopped by `tessera ctl stop` / the q key, image written), 2 bad input
+/// (scene, flags, files, an incompatible checkpoint), 130/143 interrupted by SIGINT/SIGTERM
+/// (image and checkpoint written).
 int run_render_command(const RenderCommandOptions& options);
 
 struct MergeCommandOptions {

@@ -23,3 +23,25 @@ add_test(NAME golden.instancing_matches_flat
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/instancing_test.sh $<TARGET_FILE:tessera>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/instancing)
 set_tests_properties(golden.instancing_matches_flat PROPERTIES LABELS golden)
+
+# Reference images (references/scenes/*/reference*, made by scripts/update-references): hash of
+# the CI render, z-test against reference mean + variance, its negative control, idiff.
+add_executable(tessera_reference_tests reference_test.cpp)
+target_link_libraries(tessera_reference_tests PRIVATE tessera_golden_util GTest::gtest_main)
+gtest_discover_tests(tessera_reference_tests PROPERTIES LABELS golden DISCOVERY_TIMEOUT 60)
+
+add_executable(tessera_convergence_tests convergence_test.cpp)
+target_link_libraries(tessera_convergence_tests PRIVATE tessera_golden_util GTest::gtest_main)
+gtest_discover_tests(tessera_convergence_tests PROPERTIES LABELS stat DISCOVERY_TIMEOUT 60)
+
+# POV-Ray comparisons (tests/golden/pov/): export-pov + `povray` against the direct integrator.
+add_executable(tessera_pov_tests pov/pov_test.cpp)
+target_link_libraries(tessera_pov_tests PRIVATE tessera_golden_util GTest::gtest_main)
+gtest_discover_tests(tessera_pov_tests PROPERTIES LABELS pov DISCOVERY_TIMEOUT 60)
+
+# Watching and steering a render: tev live view (fake tev on loopback), tessera ctl, terminal
+# keys under a pty, checkpoint/resume bit-identity.
+add_test(NAME cli.control
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/control_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/control)
+set_tests_properties(cli.control PROPERTIES LABELS golden TIMEOUT 120)

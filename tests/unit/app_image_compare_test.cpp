@@ -36,7 +36,7 @@ TEST(ImageCompare, MetricsOfKnownDifference) {
     EXPECT_EQ(r.max_x, 2);
     EXPECT_EQ(r.max_y, 1);
     EXPECT_EQ(r.max_channel, "G");
-    EXPECT_NEAR(r.psnr, 20 * std::log10(1 / std::sqrt(0.0625 / 16)), 1e-12);
+    EXPECT_NEAR(r.psnr, 20 * std::log10(0.75 / std::sqrt(0.0625 / 16)), 1e-12);  // peak 0.75
     EXPECT_NEAR(r.rel_mse, 0.0625 / (0.25 + 0.01) / 16, 1e-12);
     EXPECT_EQ(r.fail_pixels, 1u);
     EXPECT_DOUBLE_EQ(r.fail_percent, 100.0 / 8);
@@ -123,7 +123,8 @@ ImageData noisy(int w, int h, float mu, double s2, double n, uint32_t seed, floa
 }  // namespace
 
 TEST(ImageCompare, ZTestSidakLevel) {
-    const ImageData ref = constant(10, 10, {"R", "G", "B"}, 1), var = constant(10, 10, {"R", "G", "B"}, 1);
+    const ImageData ref = constant(10, 10, {"R", "G", "B"}, 1),
+                    var = constant(10, 10, {"R", "G", "B"}, 1);
     ZTestOptions o;
     o.test_spp = 1;
     const ZTestResult r = z_test(ref, ref, var, o);
@@ -142,7 +143,8 @@ TEST(ImageCompare, ZTestAcceptsNoiseAndRejectsTwoPercentBias) {
     ZTestOptions o;
     o.test_spp = 64;
     int passed = 0;
-    for (uint32_t s = 1; s <= 10; ++s) passed += z_test(noisy(w, h, 0.5f, 0.25, 64, s), ref, var, o).pass;
+    for (uint32_t s = 1; s <= 10; ++s)
+        passed += z_test(noisy(w, h, 0.5f, 0.25, 64, s), ref, var, o).pass;
     EXPECT_GE(passed, 9);  // α = 0.01 per run (each of two tests): 10 runs fail rarely
     const ZTestResult biased = z_test(noisy(w, h, 0.5f, 0.25, 64, 99, 1.02f), ref, var, o);
     EXPECT_FALSE(biased.pass);
@@ -199,8 +201,8 @@ TEST(ImageCompare, ReportWritesFiles) {
     const ImageData heat = read_image(dir + "/error.png");
     EXPECT_EQ(heat.width, 8);
     EXPECT_EQ(heat.height, 6);
-    EXPECT_GT(heat.value(1, 0, 0), 0.9f);   // the failing pixel (index 5 = pixel 1, channel 2)
-    EXPECT_EQ(heat.value(0, 0, 0), 0.0f);   // an equal pixel is black
+    EXPECT_GT(heat.value(1, 0, 0), 0.9f);  // the failing pixel (index 5 = pixel 1, channel 2)
+    EXPECT_EQ(heat.value(0, 0, 0), 0.0f);  // an equal pixel is black
     const ImageData sbs = read_image(dir + "/side_by_side.png");
     EXPECT_EQ(sbs.width, 2 * 8 + 4);
 }

@@ -1,0 +1,151 @@
+// System V control queue: key from the uid, owner and mode checked on open, IPC_NOWAIT everywhere
+// (a full queue drops the message rather than stalling a render), text bodies.
+#include "ipc/control_queue.h"
+
+#include <sys/ipc.h>
+#include <sys/msg.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace tessera {
+
+namespace {
+
+struct RawMessage {
+    long mtype;
+    char body[ControlQueue::kMaxBody];
+};
+
+}  // namespace
+
+uint64_t process_start_time(pid_t pid) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    if (!std::getline(in, line)) return 0;
+    // The command name (field 2) may hold spaces and parentheses: count fields after the last ')'.
+    const size_t close = line.rfind(')');
+    if (close == std::string::npos) return 0;
+    std::istringstream rest(line.substr(close + 1));
+    std::string field;
+    for (int i = 3; i <= 22; ++i) {
+        if (!(rest >> field)) return 0;
+    }
+    try {
+        return std::stoull(field);
+    } catch (const std::exception&) {
+        return 0;
+    }
+}
+
+std::string encode_control_message(const ControlMessage& m) {
+    std::ostringstream s;
+    s << "TSC1 " << (m.reply ? 'R' : 'Q') << ' ' << m.to_start << ' ' << m.from_pid << ' '
+      << m.from_start << ' ' << m.seq << ' ' << (m.ok ? 1 : 0) << '\n'
+      << m.command << '\n'
+      << m.argument;
+    return s.str();
+}
+
+std::optional<ControlMessage> decode_control_message(const std::string& body, pid_t to_pid) {
+    const size_t nl1 = body.find('\n');
+    if (nl1 == std::string::npos) return std::nullopt;
+    const size_t nl2 = body.find('\n', nl1 + 1);
+    if (nl2 == std::string::npos) return std::nullopt;
+    std::istringstream head(body.substr(0, nl1));
+    std::string magic, kind;
+    ControlMessage m;
+    long long from_pid = 0;
+    int ok = 0;
+    if (!(head >> magic >> kind >> m.to_start >> from_pid >> m.from_start >> m.seq >> ok))
+        return std::nullopt;
+    std::string extra;
+    if (magic != "TSC1" || (kind != "Q" && kind != "R") || (head >> extra)) return std::nullopt;
+    if (from_pid <= 0 || (ok != 0 && ok != 1)) return std::nullopt;
+    m.to_pid = to_pid;
+    m.from_pid = pid_t(from_pid);
+    m.reply = kind == "R";
+    m.ok = ok == 1;
+    m.command = body.substr(nl1 + 1, nl2 - nl1 - 1);
+    m.argument = body.substr(nl2 + 1);
+    return m;
+}
+
+int ControlQueue::key_for(uid_t uid) {
+    // 'T' in the high byte keeps clear of keys other programs derive from small integers; a
+    // collision between two uids is caught by the owner check in the constructor.
+    return int(0x54000000u | ((uint32_t(uid) * 2654435761u) >> 8 & 0xffffffu));
+}
+
+ControlQueue::ControlQueue() {
+    const uid_t uid = getuid();
+    const key_t key = key_t(key_for(uid));
+    id_ = msgget(key, IPC_CREAT | 0600);
+    if (id_ < 0) {
+        throw std::runtime_error("cannot open the control message queue (key " +
+                                 std::to_string(key) + "): " + std::strerror(errno));
+    }
+    msqid_ds ds{};
+    if (msgctl(id_, IPC_STAT, &ds) != 0) {
+        throw std::runtime_error(std::string("cannot inspect the control message queue: ") +
+                                 std::strerror(errno));
+    }
+    if (ds.msg_perm.uid != uid || ds.msg_perm.cuid != uid || (ds.msg_perm.mode & 0077) != 0) {
+        const int bad = id_;
+        id_ = -1;
+        throw std::runtime_error("the control message queue " + std::to_string(bad) +
+                                 " (key " + std::to_string(key) +
+                                 ") is not private to this user (owner or mode 0600 wrong); "
+                                 "refusing to use it");
+    }
+}
+
+bool ControlQueue::send(const ControlMessage& m) {
+    const std::string body = encode_control_message(m);
+    if (body.size() > kMaxBody || m.to_pid <= 0) {
+        errno = EMSGSIZE;
+        return false;
+    }
+    RawMessage raw{};
+    raw.mtype = long(m.to_pid);
+    std::memcpy(raw.body, body.data(), body.size());
+    return msgsnd(id_, &raw, body.size(), IPC_NOWAIT) == 0;
+}
+
+std::optional<ControlMessage> ControlQueue::receive(pid_t pid) {
+    RawMessage raw{};
+    for (;;) {
+        const ssize_t n = msgrcv(id_, &raw, sizeof raw.body, long(pid), IPC_NOWAIT | MSG_NOERROR);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return std::nullopt;
+        }
+        const std::string body(raw.body, size_t(n));
+        if (auto m = decode_control_message(body, pid)) return m;
+        ControlMessage bad;
+        bad.to_pid = pid;
+        bad.argument = "malformed control message of " + std::to_string(n) + " bytes";
+        return bad;
+    }
+}
+
+int ControlQueue::purge_stale(pid_t pid, uint64_t start) {
+    int purged = 0;
+    std::vector<ControlMessage> keep;
+    while (auto m = receive(pid)) {
+        if (!m->command.empty() && m->to_start == start) {
+            keep.push_back(*m);
+        } else {
+            ++purged;
+        }
+    }
+    for (const auto& m : keep) send(m);
+    return purged;
+}
+
+}  // namespace tessera
