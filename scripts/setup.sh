@@ -27,14 +27,15 @@ for arg in "$@"; do
 done
 
 # Build tools, the libraries CMake finds, and the reference tools the tests call (idiff/oiiotool
-# from openimageio-tools, povray with its include files for the `pov` suite). python3 is not
+# from openimageio-tools, povray with its include files for the `pov` suite; python3 for the
+# fake tev listener of the control test). Other than that python3 is not
 # needed on purpose. We install with --no-install-recommends, so povray-includes is named here.
 packages=(
     cmake g++ make pkg-config
     libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
     libcli11-dev libgtest-dev libgmock-dev libfmt-dev
     libassimp-dev libtinyobjloader-dev libbenchmark-dev
-    povray povray-includes
+    povray povray-includes python3
 )
 
 # --- Packages ------------------------------------------------------------------------------

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Runs the whole test suite: builds (setup.sh), runs every CTest label (unit, golden, stat, pov),
 # then builds the unit tests under ThreadSanitizer and runs the concurrent ones (sampler, queues,
-# batches). Exits non-zero if anything failed; the last line is a one-line summary.
+# batches), and under AddressSanitizer + UBSan and runs all of them. Exits non-zero if anything
+# failed; the last line is a one-line summary.
 # Environment: BUILD_DIR (default build, or build-<san> with TESSERA_SANITIZE), JOBS (default
 #              nproc), TESSERA_SANITIZE (run the main suite under that sanitizer),
 #              TESSERA_SKIP_TSAN=1 (skip the TSan step), TSAN_FILTER (gtest filter, default
-#              'Render*:*Queue*:*Sampler*:*Batch*'); tests/tsan.supp is used if present.
+#              'Render*:*Queue*:*Sampler*:*Batch*'); tests/tsan.supp is used if present;
+#              TESSERA_SKIP_ASAN=1 (skip the ASan+UBSan step).
 set -Euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,6 +27,7 @@ tsan_filter="${TSAN_FILTER:-Render*:*Queue*:*Sampler*:*Batch*}"
 setup_status="not run"
 ctest_status="not run"
 tsan_status="not run"
+asan_status="not run"
 failed=0
 start_s=$SECONDS
 
@@ -32,7 +35,7 @@ summary() {
     local verdict="PASSED"
     ((failed)) && verdict="FAILED"
     echo "test.sh: ${verdict}: setup ${setup_status}; ctest ${ctest_status};" \
-        "tsan ${tsan_status} ($((SECONDS - start_s)) s)"
+        "tsan ${tsan_status}; asan+ubsan ${asan_status} ($((SECONDS - start_s)) s)"
 }
 
 # --- Build -----------------------------------------------------------------------------------
@@ -103,6 +106,29 @@ else
                 tsan_status="FAILED (exit $rc)"
                 failed=1
             fi
+        fi
+    fi
+fi
+
+# --- AddressSanitizer + UndefinedBehaviorSanitizer run of every unit test ---------------------
+if [[ "${TESSERA_SKIP_ASAN:-0}" == "1" ]]; then
+    asan_status="skipped (TESSERA_SKIP_ASAN=1)"
+else
+    asan_dir="$repo_root/build-address-undefined"
+    echo "==> ASan+UBSan build of tessera_unit_tests in $asan_dir" >&2
+    if ! TESSERA_SANITIZE=address,undefined BUILD_DIR="$asan_dir" BUILD_TYPE=RelWithDebInfo \
+            JOBS="$jobs" TARGET=tessera_unit_tests bash scripts/setup.sh; then
+        asan_status="build FAILED"
+        failed=1
+    else
+        # Leak checking is off: Embree/TBB keep worker-thread state alive until exit.
+        if ASAN_OPTIONS="detect_leaks=0:abort_on_error=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}" \
+                UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
+                "$asan_dir/tests/tessera_unit_tests" --gtest_brief=1; then
+            asan_status="ok"
+        else
+            asan_status="FAILED (exit $?)"
+            failed=1
         fi
     fi
 fi

@@ -380,11 +380,13 @@ void apply_option(RenderCommandOptions& o, const std::string& k, const std::stri
     else if (k == "png") o.png = v;
     else if (k == "spp") o.spp = u64();
     else if (k == "seed") o.seed = u64();
-    else if (k == "threads") o.threads = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
+    else if (k == "threads")
+        o.threads = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
     else if (k == "resolution") o.resolution = v;
     else if (k == "spectrum") o.spectrum = v;
     else if (k == "integrator") o.integrator = v;
-    else if (k == "maxdepth") o.max_depth = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
+    else if (k == "maxdepth")
+        o.max_depth = v.empty() ? std::nullopt : std::optional<int>(std::stoi(v));
     else if (k == "sampler") o.sampler = v;
     else if (k == "tile-size") o.tile_size = std::stoi(v);
     else if (k == "tile-multiplier") o.tile_multiplier = std::stod(v);
@@ -730,7 +732,10 @@ int render(const RenderCommandOptions& cmdline) {
 
     auto write_outputs = [&](const Film& f, double seconds, const std::string& exr_path,
                              const std::string& png_path) {
-        Film copy = f;  // metadata for this write
+        // f is always `film` (the sampler's hooks hand it back): set this write's metadata on it
+        // in place, so writing never copies the master image (3.3 GB at 4K with s46e).
+        Film& copy = film;
+        (void)f;
         copy.metadata()["render_seconds"] = fmt::format("{:.3f}", seconds);
         copy.metadata()["overflows"] = std::to_string(f.accum().overflows());
         if (partial) {
@@ -829,19 +834,12 @@ int render(const RenderCommandOptions& cmdline) {
     auto last_registry = last_checkpoint;
     const uint64_t area_pixels = [&] {
         uint64_t a = 0;
-        for (const IntRect& w : make_windows(sample_pixels_for(film.region(),
-                                                               film.full().intersect(splatter.image()),
-                                                               splatter.border()),
-                                             o.tile_size))
+        const IntRect sampled = sample_pixels_for(
+            film.region(), film.full().intersect(splatter.image()), splatter.border());
+        for (const IntRect& w : make_windows(sampled, o.tile_size))
             a += uint64_t(w.width()) * uint64_t(w.height());
         return a;
     }();
-    const uint64_t samples_at_start = [&] {
-        uint64_t s = 0;
-        for (uint64_t c : so.window_start) s += c;
-        return s;
-    }();
-    (void)samples_at_start;
     uint64_t samples_first = UINT64_MAX;  // progress count when this run started reporting
     std::atomic<bool> stop_by_user{false};
 
@@ -860,8 +858,9 @@ int render(const RenderCommandOptions& cmdline) {
         if (now - last_registry > std::chrono::milliseconds(500) || done == total) {
             last_registry = now;
             const auto& counts = sampler.window_samples();
-            const uint64_t spp_done = counts.empty() ? (area_pixels ? done / area_pixels : 0)
-                                                     : *std::min_element(counts.begin(), counts.end());
+            const uint64_t spp_done =
+                counts.empty() ? (area_pixels ? done / area_pixels : 0)
+                               : *std::min_element(counts.begin(), counts.end());
             live.spp_done.store(spp_done);
             entry.spp_done = spp_done;
             entry.samples_per_second = rate;
@@ -895,7 +894,8 @@ int render(const RenderCommandOptions& cmdline) {
                 case TaskType::kWritePreview: {
                     const std::string png = path.empty() ? default_png : path;
                     write_outputs(f, seconds(), output, png);
-                    if (!o.quiet) std::cerr << ("\ntessera: wrote " + output + " and " + png + "\n");
+                    if (!o.quiet)
+                        std::cerr << ("\ntessera: wrote " + output + " and " + png + "\n");
                     control.reply(token, true, "wrote " + output + " and " + png);
                     break;
                 }

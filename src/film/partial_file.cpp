@@ -281,6 +281,14 @@ PartialFile read_partial(const std::string& path) {
 
 PartialFile merge_partial_files(const std::vector<PartialFile>& parts) {
     if (parts.empty()) throw std::runtime_error("merge: no partial files given");
+    for (size_t i = 0; i < parts.size(); ++i) {
+        // A checkpoint's windows may hold different sample counts, so it is no sample range.
+        if (parts[i].info.extra.rfind("tessera-checkpoint", 0) == 0) {
+            throw std::runtime_error("merge: partial " + std::to_string(i) +
+                                     " is a render checkpoint; continue it with `tessera render "
+                                     "--resume` instead");
+        }
+    }
     const PartialFile& a = parts.front();
     const FilmLayout& la = a.film.layout();
     for (size_t i = 1; i < parts.size(); ++i) {

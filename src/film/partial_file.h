@@ -47,7 +47,8 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
 PartialFile read_partial(const std::string& path);
 
 /// Exact merge: sums added as int64 (saturating, overflows counted), overflow counts added.
-/// Requires at least one partial, identical layout, size, region, scene hash, seed, filter and
+/// Refuses render checkpoints (extra starting with "tessera-checkpoint"). Requires at least
+/// one partial, identical layout, size, region, scene hash, seed, filter and
 /// integrator, and pairwise disjoint sample ranges; throws std::runtime_error describing the
 /// mismatch otherwise. The result's info: fields of the first partial, spp summed, extra empty;
 /// sample range = the union if the ranges are contiguous, else [min begin, max end).

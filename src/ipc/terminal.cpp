@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <iterator>
 
 namespace tessera {
 
@@ -78,7 +79,9 @@ TerminalKeys::~TerminalKeys() {
     if (active_) {
         restore_terminal();
         g_have_saved = 0;
-        for (size_t i = 0; i < std::size(kFatal); ++i) sigaction(kFatal[i], &g_old_actions[i], nullptr);
+        for (size_t i = 0; i < std::size(kFatal); ++i) {
+            sigaction(kFatal[i], &g_old_actions[i], nullptr);
+        }
     }
 }
 

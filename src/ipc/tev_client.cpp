@@ -49,7 +49,8 @@ TevEndpoint parse_tev_endpoint(const std::string& text) {
         char* end = nullptr;
         const long p = std::strtol(port.c_str(), &end, 10);
         if (port.empty() || *end != '\0' || p < 1 || p > 65535) {
-            throw std::invalid_argument("\"" + text + "\" is not HOST:PORT with a port in [1, 65535]");
+            throw std::invalid_argument("\"" + text +
+                                        "\" is not HOST:PORT with a port in [1, 65535]");
         }
         e.port = uint16_t(p);
     }
@@ -234,7 +235,8 @@ bool TevClient::send_all(const std::string& bytes) {
 void TevClient::loop() {
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-        cv_.wait(lock, [this] { return stopping_ || connect_pending_ || (up_ && !queue_.empty()); });
+        cv_.wait(lock,
+                 [this] { return stopping_ || connect_pending_ || (up_ && !queue_.empty()); });
         if (stopping_) return;
         if (connect_pending_) {
             const TevEndpoint e = endpoint_;

@@ -88,18 +88,27 @@ with open(out, "w") as f:
 PY
 cat > exr_rgb.py <<'PY'
 import struct, sys
-# exr_rgb.py PFM TEVOUT: compares a PFM (from oiiotool, rows bottom-up) with fake_tev's image.
-pf = open(sys.argv[1], "rb").read()
-lines = pf.split(b"\n", 3)
-w, h = map(int, lines[1].split()); scale = float(lines[2])
-data = struct.unpack(("<" if scale < 0 else ">") + "%df" % (w * h * 3), lines[3][: w * h * 12])
+# exr_rgb.py FITS TEVOUT: compares R, G, B of a FITS image written by oiiotool (BITPIX -32,
+# channels interleaved, rows bottom-up as FITS stores them) with fake_tev's image, bit for bit.
+d = open(sys.argv[1], "rb").read()
+hdr = {}; i = 0
+while True:
+    card = d[i:i + 80].decode("ascii", "replace"); i += 80
+    if card.startswith("END"): break
+    if card[8:10] == "= ": hdr[card[:8].strip()] = card[10:].split("/")[0].strip()
+nc, w, h = int(hdr["NAXIS1"]), int(hdr["NAXIS2"]), int(hdr["NAXIS3"])
+assert hdr["BITPIX"] == "-32" and nc == 3, hdr
+data_at = len(d) - w * h * 12  # oiiotool does not pad its header to 2880-byte blocks
+assert data_at >= i, "FITS file too short"
+data = struct.unpack(">%df" % (w * h * 3), d[data_at:data_at + w * h * 12])
 tev = open(sys.argv[2]).read().split("\n")
 tw, th, _ = map(int, tev[0].split()); vals = [float(v) for v in tev[1].split()]
 assert (tw, th) == (w, h), "size %dx%d vs %dx%d" % (tw, th, w, h)
 for y in range(h):
     for x in range(w):
         for c in range(3):
-            a = data[((h - 1 - y) * w + x) * 3 + c]; b = vals[(y * w + x) * 3 + c]
+            fy = h - 1 - y
+            a = data[(fy * w + x) * 3 + c]; b = vals[(y * w + x) * 3 + c]
             if struct.pack("<f", a) != struct.pack("<f", b):
                 sys.exit("pixel (%d, %d) channel %d: EXR %r, tev %r" % (x, y, c, a, b))
 PY
@@ -110,8 +119,8 @@ check "render with tev exits 0" test $? -eq 0
 wait $tev_pid
 check "fake tev decoded every packet" grep -qv ERROR tev1.out
 check "tev saw updates" test "$(head -1 tev1.out | cut -d' ' -f3)" -gt 1
-oiiotool tev.exr --ch R,G,B -d float -o tev.pfm
-check "tev's final pixels equal the EXR's R, G, B" python3 exr_rgb.py tev.pfm tev1.out
+oiiotool tev.exr --ch R,G,B -d float -o tev.fits
+check "tev's final pixels equal the EXR's R, G, B" python3 exr_rgb.py tev.fits tev1.out
 
 # tev absent: one warning, the render goes on.
 python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])' > port_free
@@ -123,7 +132,7 @@ check "tev absent leaves the image intact" test "$(hash_of notev.exr)" = "$(hash
 # tev killed mid-render: the render completes with a complete image and one warning.
 python3 fake_tev.py port2 tev2.out 2 & tev_pid=$!
 wait_for 10 test -s port2
-"$tessera" render "$scene" "${common[@]}" --threads 1 --tile-size 4 --spp 6 --tev "127.0.0.1:$(cat port2)" -o tevkill.exr 2> tevkill.err
+"$tessera" render "$scene" "${common[@]}" --spp 6 --tev "127.0.0.1:$(cat port2)" -o tevkill.exr 2> tevkill.err
 check "render exits 0 when tev vanishes" test $? -eq 0
 wait $tev_pid
 check "the fake tev closed mid-render" grep -q CLOSED tev2.out

@@ -3,6 +3,7 @@
 // high-spp reference and its variance; the same render scaled by 1.02 must fail it; and the
 // real `idiff` (openimageio-tools) independently confirms our metrics and bitwise equality.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -78,7 +79,9 @@ CiRender ci_render(const SceneRef& s) {
     o.filter = c.record.at("ci_filter");
     o.threads = 2;
     const RenderRun r = render(o);
-    const std::string path = ::testing::TempDir() + "/tessera_ci_" + s.name + ".exr";
+    // Unique per process: ctest runs several tests of one scene at once.
+    const std::string path = ::testing::TempDir() + "/tessera_ci_" + s.name + "_" +
+                             std::to_string(getpid()) + ".exr";
     write_exr(path, *r.film);  // the bytes `tessera render` writes, so `tessera hash` agrees
     c.image = read_image(path);
     return c;
@@ -204,7 +207,10 @@ TEST_P(Reference, IdiffAgreesWithCompare) {
     ImageData scaled = rgb;
     for (float& p : scaled.pixels) p *= 1.02f;
     const std::string dir = ::testing::TempDir();
-    const std::string a = dir + "/tessera_idiff_a.exr", b = dir + "/tessera_idiff_b.exr";
+    // Per-scene names: ctest runs the instances of this test in parallel processes.
+    const std::string tag = s.name + "_" + std::to_string(getpid());
+    const std::string a = dir + "/tessera_idiff_" + tag + "_a.exr",
+                      b = dir + "/tessera_idiff_" + tag + "_b.exr";
     write_image_exr(a, rgb);
     write_image_exr(b, scaled);
     CompareThresholds t;
