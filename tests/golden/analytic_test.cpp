@@ -140,3 +140,19 @@ TEST(PbrtProbe, PointLightPowerAndBlackbody) {
     const double want[3] = {0.041508, 0.039136, 0.041190};
     for (int c = 0; c < 3; ++c) expect_within_3_sigma(e[size_t(c)], want[c], "point probe rgb");
 }
+
+TEST(Furnace, SmoothDielectricSphereNeitherGainsNorLoses) {
+    expect_within_3_sigma(over_seeds(scene("furnace-dielectric.pbrt", 8), 16), 1.0,
+                          "white furnace (smooth dielectric)");
+}
+
+TEST(Furnace, RoughWhiteConductorNeverGains) {
+    const Estimate e = over_seeds(scene("furnace-conductor.pbrt", 8), 16);
+    const double z = (e.mean - 1.0) / e.standard_error;
+    std::cout << "white furnace (rough white conductor): mean " << e.mean << " SE "
+              << e.standard_error << " z vs 1: " << z << "\n";
+    EXPECT_LT(z, 3.0) << "energy gain";
+    // Single-scattering albedo 0.933 at normal incidence (less at grazing angles), and a quarter
+    // of the image sees the environment (1): the image mean must lie well above 0.85.
+    EXPECT_GT(e.mean, 0.85) << "more loss than single-scattering GGX at alpha 0.224 explains";
+}
