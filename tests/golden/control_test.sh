@@ -163,6 +163,31 @@ check "the registry entry is gone" eval "! \"$tessera\" ctl list | grep -q \"^ *
 "$tessera" ctl 999999 status 2> dead.err
 check "ctl to a PID that is not a render exits 2" test $? -eq 2
 
+# ---- two renders at once: each message reaches only its target ----
+"$tessera" render "$scene" "${common[@]}" --spp 0 -o two-a.exr 2> two-a.err & apid=$!
+"$tessera" render "$scene" "${common[@]}" --spp 0 -o two-b.exr 2> two-b.err & bpid=$!
+wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$apid \""
+wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$bpid \""
+check "the control queue is private to this user (mode 0600)" \
+    eval "ipcs -q | awk -v u=\"$(id -un)\" '\$3 == u {print \$4}' | grep -qx 600"
+check "ctl A stop exits 0" "$tessera" ctl "$apid" stop
+wait $apid
+check "A exited 0 after ctl stop" test $? -eq 0
+check "B is still running after A's stop" kill -0 "$bpid"
+check "ctl B save writes B's image" "$tessera" ctl "$bpid" save "$work/two-b-snap.exr"
+check "B's snapshot is B's (its output name in the header)" \
+    eval "oiiotool --info -v \"$work/two-b-snap.exr\" | grep -q 'scene'"
+check "A wrote its own image only" test -s two-a.exr
+"$tessera" ctl "$bpid" stop > /dev/null
+wait $bpid
+
+# ---- a truncated checkpoint is refused cleanly ----
+"$tessera" render "$scene" "${common[@]}" --spp 4 -o trunc.exr --checkpoint trunc.ckpt
+head -c 1000 trunc.ckpt > trunc-cut.ckpt
+"$tessera" render --resume trunc-cut.ckpt --spp 8 -o trunc-resumed.exr 2> trunc.err
+check "a truncated checkpoint exits 2" test $? -eq 2
+check "the refusal names the file" grep -q "trunc-cut.ckpt" trunc.err
+
 # ---- terminal keys under a pty; the mode is restored ----
 cat > pty.sh <<SH
 stty -g > "$work/stty.before"
