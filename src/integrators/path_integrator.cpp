@@ -17,6 +17,15 @@ float power_heuristic(float fa, float fb) {
     return a + b > 0 ? a / (a + b) : 0;
 }
 
+/// Beer–Lambert attenuation of a segment of length t (∞: the ray escaped from inside, so it is
+/// absorbed entirely) through an absorbing material's interior.
+void attenuate_inside(const Material& inside, const SampledWavelengths& wl, float t,
+                      SampledSpectrum& beta) {
+    const SampledSpectrum sigma = inside.absorption(wl);
+    for (int i = 0; i < kSpectrumSamples; ++i)
+        beta[i] *= std::isinf(t) ? 0.0f : std::exp(-sigma[i] * t);
+}
+
 Ray spawn_ray(const SurfacePoint& sp, const Vec3f& dir) {
     Ray r;
     r.o = offset_ray_origin(sp.p, sp.ng, dir);
@@ -50,10 +59,7 @@ public:
             SurfaceHit hit;
             const bool found = scene.intersect(ray, hit);
             if (inside) {
-                // Beer–Lambert: attenuate by the segment inside the absorbing dielectric.
-                const SampledSpectrum sigma = inside->absorption(wl);
-                for (int i = 0; i < kSpectrumSamples; ++i)
-                    beta[i] *= found ? std::exp(-sigma[i] * hit.t) : 0.0f;
+                attenuate_inside(*inside, wl, found ? hit.t : kInfinity, beta);
                 TESSERA_TRACE(trace, "  absorption over {:.6g}: beta {}", found ? hit.t : kInfinity,
                               fmt_spec(beta));
             }
@@ -179,11 +185,7 @@ public:
         for (int depth = 0;; ++depth) {
             SurfaceHit hit;
             const bool found = scene.intersect(ray, hit);
-            if (inside) {
-                const SampledSpectrum sigma = inside->absorption(wl);
-                for (int i = 0; i < kSpectrumSamples; ++i)
-                    beta[i] *= found ? std::exp(-sigma[i] * hit.t) : 0.0f;
-            }
+            if (inside) attenuate_inside(*inside, wl, found ? hit.t : kInfinity, beta);
             if (!found) {
                 for (const auto& inf : scene.infinite_lights()) L += beta * inf->Le(ray.d, wl);
                 break;
