@@ -65,9 +65,15 @@ public:
             }
             if (!found) {
                 for (const auto& inf : scene.infinite_lights()) {
-                    const SampledSpectrum le = beta * inf->Le(ray.d, wl);
+                    SampledSpectrum le = beta * inf->Le(ray.d, wl);
+                    const Light* sampled = inf->sampled_light();
+                    if (sampled && depth > 0 && !specular_bounce) {
+                        // An environment map is also sampled by NEE: weight this BSDF hit.
+                        const float pl = lights.pmf(sampled) * inf->pdf_direction(ray.d);
+                        le *= power_heuristic(prev_bsdf_pdf, pl);
+                    }
                     L += le;
-                    TESSERA_TRACE(trace, "escape: infinite light Le*beta {}", fmt_spec(le));
+                    TESSERA_TRACE(trace, "escape: infinite light Le*beta*w {}", fmt_spec(le));
                 }
                 TESSERA_TRACE(trace, "depth {}: ray escapes", depth);
                 break;

@@ -125,6 +125,10 @@ public:
     virtual ~InfiniteLight() = default;
     /// Radiance arriving along -w (w: unit direction of the escaping ray).
     virtual SampledSpectrum Le(const Vec3f& w, const SampledWavelengths& wl) const = 0;
+    /// The same light as NEE samples it (nullptr: never sampled, e.g. the uniform one), and its
+    /// solid-angle pdf for direction w — for the MIS weight of an escaping BSDF ray.
+    virtual const Light* sampled_light() const { return nullptr; }
+    virtual float pdf_direction(const Vec3f&) const { return 0; }
 };
 
 class UniformInfiniteLight final : public InfiniteLight {

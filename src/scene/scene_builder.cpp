@@ -9,6 +9,8 @@
 #include "materials/diffuse.h"
 #include "scene/material_factory.h"
 #include "scene/shape_factory.h"
+#include "film/exr_io.h"
+#include "lights/image_infinite_light.h"
 #include "spectral/color.h"
 
 namespace tessera {
@@ -386,8 +388,50 @@ private:
             scene_->add_after_commit([scene, dir, E] {
                 scene->add_light(std::make_shared<DistantLight>(dir, E, scene->radius()));
             });
+        } else if (l.type == "infinite" && l.params.has("filename")) {
+            // --- LightSource "infinite" with string filename: an environment map in pbrt-v4's
+            // equal-area octahedral layout (a square image, any format OpenImageIO reads, linear
+            // RGB), RGBIlluminantSpectrum per texel; float scale; importance-sampled by texel
+            // luminance and combined with BSDF sampling by MIS. (illuminance: not supported.)
+            reject_unimplemented(l, "LightSource", {"portal", "illuminance"}, o_);
+            const Param* fp = l.params.find("filename");
+            std::string path = l.params.get_string("filename", "");
+            if (!path.empty() && path[0] != '/') {
+                const auto slash = fp->loc.file.find_last_of('/');
+                if (slash != std::string::npos) path = fp->loc.file.substr(0, slash + 1) + path;
+            }
+            ImageData img;
+            try {
+                img = read_image(path);
+            } catch (const std::exception& e) {
+                l.params.fail(*fp, e.what());
+            }
+            if (img.width != img.height)
+                l.params.fail(*fp, "environment maps must be square (pbrt-v4's equal-area "
+                                   "octahedral layout); got " + std::to_string(img.width) + "x" +
+                                   std::to_string(img.height));
+            const int cr = std::max(0, img.channel_index("R")), cg = img.channel_index("G"),
+                      cb = img.channel_index("B");
+            std::vector<std::array<float, 3>> rgb(size_t(img.width) * img.height);
+            for (int y = 0; y < img.height; ++y)
+                for (int x = 0; x < img.width; ++x) {
+                    auto& t = rgb[size_t(y) * img.width + x];
+                    t[0] = img.value(img.x0 + x, img.y0 + y, cr);
+                    t[1] = cg >= 0 ? img.value(img.x0 + x, img.y0 + y, cg) : t[0];
+                    t[2] = cb >= 0 ? img.value(img.x0 + x, img.y0 + y, cb) : t[0];
+                }
+            const float scale = l.params.get_float("scale", 1) /
+                                float(spectrum_to_photometric(d65_normalised()));
+            Scene* scene = scene_;
+            const Transform xf = l.world_from_light;
+            const int n = img.width;
+            scene_->add_after_commit([scene, rgb = std::move(rgb), n, scale, xf] {
+                auto light = std::make_shared<ImageInfiniteLight>(rgb, n, scale, xf, scene->radius());
+                scene->add_light(light);
+                scene->add_infinite_light(light);
+            });
         } else if (l.type == "infinite") {
-            reject_unimplemented(l, "LightSource", {"filename", "portal"}, o_);
+            reject_unimplemented(l, "LightSource", {"portal"}, o_);
             float scale = l.params.get_float("scale", 1);
             const float e = l.params.get_float("illuminance", 0);
             if (e > 0) scale *= e / kPi;

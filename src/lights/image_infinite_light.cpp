@@ -1,0 +1,150 @@
+// Image environment light: equal-area octahedral lookups, texel spectra via the sigmoid fit on a
+// quantised chromaticity palette, and piecewise-constant importance sampling.
+#include "lights/image_infinite_light.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "spectral/rgb_spectrum.h"
+
+namespace tessera {
+
+Vec3f equal_area_square_to_sphere(float px, float py) {
+    const float u = 2 * px - 1, v = 2 * py - 1;
+    const float up = std::abs(u), vp = std::abs(v);
+    const float signed_distance = 1 - (up + vp);
+    const float d = std::abs(signed_distance);
+    const float r = 1 - d;
+    const float phi = (r == 0 ? 1 : (vp - up) / r + 1) * kPi / 4;
+    const float z = std::copysign(1 - r * r, signed_distance);
+    const float cos_phi = std::copysign(std::cos(phi), u);
+    const float sin_phi = std::copysign(std::sin(phi), v);
+    const float s = r * safe_sqrt(2 - r * r);
+    return {cos_phi * s, sin_phi * s, z};
+}
+
+Vec2f equal_area_sphere_to_square(const Vec3f& d) {
+    const float x = std::abs(d.x), y = std::abs(d.y), z = std::abs(d.z);
+    const float r = safe_sqrt(1 - z);
+    const float a = std::max(x, y);
+    float b = std::min(x, y);
+    b = a == 0 ? 0 : b / a;
+    float phi = std::atan(b) * 2 / kPi;
+    if (x < y) phi = 1 - phi;
+    float v = phi * r;
+    float u = r - v;
+    if (d.z < 0) {
+        std::swap(u, v);
+        u = 1 - u;
+        v = 1 - v;
+    }
+    u = std::copysign(u, d.x);
+    v = std::copysign(v, d.y);
+    return {(u + 1) / 2, (v + 1) / 2};
+}
+
+ImageInfiniteLight::ImageInfiniteLight(std::vector<std::array<float, 3>> rgb, int n, float scale,
+                                       const Transform& world_from_light, float scene_radius)
+    : n_(n), world_from_light_(world_from_light), light_from_world_(world_from_light.inverse()) {
+    // Texel spectra: RGBIlluminantSpectrum(rgb) = 2m · ρ_{rgb/2m} · D65n. The chromaticity
+    // rgb/m is quantised to 1/128 steps so that a map needs at most a few thousand fits.
+    std::map<std::array<int, 3>, int> palette;
+    texels_.resize(size_t(n) * n);
+    std::vector<float> lum(size_t(n) * n);
+    for (size_t i = 0; i < texels_.size(); ++i) {
+        const auto& c = rgb[i];
+        const float m = std::max(0.0f, std::max(c[0], std::max(c[1], c[2])));
+        lum[i] = std::max(0.0f, 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]);
+        if (!(m > 0)) {
+            texels_[i] = {-1, 0};
+            continue;
+        }
+        std::array<int, 3> key;
+        for (int k = 0; k < 3; ++k) key[size_t(k)] = int(std::lround(std::max(0.0f, c[size_t(k)]) / m * 128));
+        auto it = palette.find(key);
+        if (it == palette.end()) {
+            const Vec3d chroma{key[0] / 256.0, key[1] / 256.0, key[2] / 256.0};  // max = 0.5
+            spectra_.push_back(std::make_shared<SigmoidPolynomialSpectrum>(
+                fit_rgb_sigmoid(chroma), 1.0f, named_spectrum("stdillum-D65")));
+            it = palette.emplace(key, int(spectra_.size() - 1)).first;
+        }
+        texels_[i] = {it->second, 2 * m * scale};
+    }
+    // Piecewise-constant density over the square ∝ luminance (plus a floor so no direction with
+    // emission has zero density).
+    double total = 0;
+    for (float l : lum) total += l;
+    const double floor = total > 0 ? 1e-3 * total / double(lum.size()) : 1.0;
+    std::vector<double> w(lum.size());
+    for (size_t i = 0; i < w.size(); ++i) w[i] = lum[i] + floor;
+    marginal_.assign(size_t(n) + 1, 0);
+    conditional_.assign(size_t(n) * (n + 1), 0);
+    std::vector<double> row(static_cast<size_t>(n), 0.0);
+    for (int y = 0; y < n; ++y) {
+        double* c = &conditional_[size_t(y) * (n + 1)];
+        for (int x = 0; x < n; ++x) c[x + 1] = c[x] + w[size_t(y) * n + x];
+        row[size_t(y)] = c[n];
+        for (int x = 1; x <= n; ++x) c[x] = row[size_t(y)] > 0 ? c[x] / row[size_t(y)] : double(x) / n;
+        c[n] = 1;
+    }
+    for (int y = 0; y < n; ++y) marginal_[size_t(y) + 1] = marginal_[size_t(y)] + row[size_t(y)];
+    const double sum = marginal_[size_t(n)];
+    for (auto& m : marginal_) m /= sum;
+    marginal_[size_t(n)] = 1;
+    pdf_.resize(w.size());
+    for (size_t i = 0; i < w.size(); ++i) pdf_[i] = float(w[i] / sum * double(n) * n);
+    // Power for light selection: π r² times the mean emitted luminance (as pbrt-v4's estimate).
+    double mean = 0;
+    for (size_t i = 0; i < lum.size(); ++i) mean += lum[i];
+    power_ = float(kPi * scene_radius * scene_radius * scale * 4 * kPi * mean / double(lum.size()));
+}
+
+SampledSpectrum ImageInfiniteLight::texel(int x, int y, const SampledWavelengths& wl) const {
+    x = std::clamp(x, 0, n_ - 1);
+    y = std::clamp(y, 0, n_ - 1);
+    const Texel& t = texels_[size_t(y) * n_ + x];
+    if (t.spectrum < 0) return SampledSpectrum(0.0f);
+    return spectra_[size_t(t.spectrum)]->sample(wl) * t.scale;
+}
+
+SampledSpectrum ImageInfiniteLight::Le(const Vec3f& w, const SampledWavelengths& wl) const {
+    const Vec2f uv = equal_area_sphere_to_square(normalize(light_from_world_.vector(w)));
+    // Bilinear over texel centres (pbrt-v4's Bilerp; edges clamp — the octahedral wrap of the
+    // border is approximated by clamping).
+    const float fx = uv.x * n_ - 0.5f, fy = uv.y * n_ - 0.5f;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const float dx = fx - x0, dy = fy - y0;
+    return texel(x0, y0, wl) * ((1 - dx) * (1 - dy)) + texel(x0 + 1, y0, wl) * (dx * (1 - dy)) +
+           texel(x0, y0 + 1, wl) * ((1 - dx) * dy) + texel(x0 + 1, y0 + 1, wl) * (dx * dy);
+}
+
+bool ImageInfiniteLight::sample_li(const Vec3f&, float u0, float u1, const SampledWavelengths& wl,
+                                   LightSample& out) const {
+    const int y = std::min<int>(
+        int(std::upper_bound(marginal_.begin(), marginal_.end(), double(u0)) - marginal_.begin()) - 1,
+        n_ - 1);
+    const double* c = &conditional_[size_t(y) * (n_ + 1)];
+    const int x =
+        std::min<int>(int(std::upper_bound(c, c + n_ + 1, double(u1)) - c) - 1, n_ - 1);
+    // Position inside the texel from the remainders of u0, u1 (keeps the stratification).
+    const double ry = (u0 - marginal_[size_t(y)]) / std::max(1e-300, marginal_[size_t(y) + 1] - marginal_[size_t(y)]);
+    const double rx = (u1 - c[x]) / std::max(1e-300, c[x + 1] - c[x]);
+    const float u = float((x + std::clamp(rx, 0.0, 0.999999)) / n_);
+    const float v = float((y + std::clamp(ry, 0.0, 0.999999)) / n_);
+    const Vec3f wl_dir = equal_area_square_to_sphere(u, v);
+    out.wi = normalize(world_from_light_.vector(wl_dir));
+    out.pdf = pdf_[size_t(y) * n_ + x] / (4 * kPi);
+    out.L = Le(out.wi, wl);
+    out.delta = false;
+    out.at_infinity = true;
+    return out.pdf > 0 && !out.L.is_black();
+}
+
+float ImageInfiniteLight::pdf_direction(const Vec3f& w) const {
+    const Vec2f uv = equal_area_sphere_to_square(normalize(light_from_world_.vector(w)));
+    const int x = std::clamp(int(uv.x * n_), 0, n_ - 1), y = std::clamp(int(uv.y * n_), 0, n_ - 1);
+    return pdf_[size_t(y) * n_ + x] / (4 * kPi);
+}
+
+}  // namespace tessera
