@@ -737,6 +737,12 @@ int render(const RenderCommandOptions& cmdline) {
         Film& copy = film;
         (void)f;
         copy.metadata()["render_seconds"] = fmt::format("{:.3f}", seconds);
+        // Samples per pixel this image actually holds (a snapshot of a running render holds
+        // fewer than the target): the least any render window has merged.
+        const std::vector<uint64_t>& held = sampler.window_samples();
+        copy.metadata()["spp_done"] =
+            held.empty() ? copy.metadata()["spp"]
+                         : std::to_string(*std::min_element(held.begin(), held.end()));
         copy.metadata()["overflows"] = std::to_string(f.accum().overflows());
         if (partial) {
             PartialInfo pi;

@@ -178,6 +178,8 @@ check "ctl B save writes B's image" "$tessera" ctl "$bpid" save "$work/two-b-sna
 check "B's snapshot is B's (its output name in the header)" \
     eval "oiiotool --info -v \"$work/two-b-snap.exr\" | grep -q 'scene'"
 check "A wrote its own image only" test -s two-a.exr
+check "B's snapshot records the spp it holds" \
+    eval "oiiotool --info -v \"$work/two-b-snap.exr\" | grep -q 'tessera:spp_done: \"[1-9]'"
 "$tessera" ctl "$bpid" stop > /dev/null
 wait $bpid
 
