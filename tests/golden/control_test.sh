@@ -183,6 +183,32 @@ check "B's snapshot records the spp it holds" \
 "$tessera" ctl "$bpid" stop > /dev/null
 wait $bpid
 
+# ---- a malformed message (raw msgsnd from another program) leaves the render running ----
+cat > raw_send.py <<'PY'
+import ctypes, os, sys
+# raw_send.py PID: puts a garbage body addressed to PID on this user's Tessera control queue.
+libc = ctypes.CDLL(None, use_errno=True)
+key = 0x54000000 | (((os.getuid() * 2654435761) & 0xffffffff) >> 8 & 0xffffff)
+qid = libc.msgget(ctypes.c_int(key), 0)
+if qid < 0: sys.exit("msgget failed: errno %d" % ctypes.get_errno())
+body = b"\xffgarbage TSC9 not a message\x00\x01"
+class Raw(ctypes.Structure):
+    _fields_ = [("mtype", ctypes.c_long), ("body", ctypes.c_char * 64)]
+m = Raw(int(sys.argv[1]), body)
+if libc.msgsnd(qid, ctypes.byref(m), ctypes.c_size_t(len(body)), 0o4000) != 0:
+    sys.exit("msgsnd failed: errno %d" % ctypes.get_errno())
+PY
+"$tessera" render "$scene" "${common[@]}" --spp 0 -o bad-msg.exr 2> bad-msg.err & cpid=$!
+wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$cpid \""
+check "a raw malformed message can be sent" python3 raw_send.py "$cpid"
+sleep 1
+check "the render survives the malformed message" kill -0 "$cpid"
+check "it still answers ctl" eval "\"$tessera\" ctl $cpid status | grep -q spp"
+check "ctl stop after the malformed message exits 0" "$tessera" ctl "$cpid" stop
+wait $cpid
+check "the render exited 0" test $? -eq 0
+check "the malformed message was logged" grep -qi "malformed\|ignor" bad-msg.err
+
 # ---- a truncated checkpoint is refused cleanly ----
 "$tessera" render "$scene" "${common[@]}" --spp 4 -o trunc.exr --checkpoint trunc.ckpt
 head -c 1000 trunc.ckpt > trunc-cut.ckpt
