@@ -1,6 +1,10 @@
 // In-process rendering for tests, through the same job resolution as `tessera render`.
 #include "golden_util.h"
 
+#include <sys/wait.h>
+
+#include <cstdio>
+
 namespace tessera::testing {
 
 std::string source_path(const std::string& relative) {
@@ -23,6 +27,17 @@ RenderRun render(const RenderCommandOptions& o) {
     ImageSampler sampler;
     r.stats = sampler.run(*j.source, *j.splatter, *r.film, so);
     return r;
+}
+
+int run_command(const std::string& cmd, std::string* output) {
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    if (!p) return -1;
+    char buf[4096];
+    std::string out;
+    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    const int st = pclose(p);
+    if (output) *output = out;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 double channel_mean(const Film& film, int c) {

@@ -24,6 +24,10 @@ struct RenderRun {
 /// (options.sampler / tile_size / tile_multiplier / threads are honoured).
 RenderRun render(const RenderCommandOptions& options);
 
+/// Runs a shell command (stderr merged into stdout); returns its exit status (-1 if it did not
+/// exit normally) and, if asked, its output.
+int run_command(const std::string& cmd, std::string* output = nullptr);
+
 /// Mean over the film region of value channel c (Σw·v/Σw per pixel, then averaged).
 double channel_mean(const Film& film, int c);
 

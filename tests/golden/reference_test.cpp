@@ -117,17 +117,6 @@ std::string param_name(const ::testing::TestParamInfo<SceneRef>& info) {
     return n;
 }
 
-int run(const std::string& cmd, std::string* output = nullptr) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    if (!p) return -1;
-    char buf[4096];
-    std::string out;
-    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-    const int st = pclose(p);
-    if (output) *output = out;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
 double number_after(const std::string& text, const std::string& label) {
     const size_t p = text.find(label);
     if (p == std::string::npos) return std::nan("");
@@ -189,7 +178,7 @@ TEST_P(Reference, IdiffAgreesWithCompare) {
     // idiff is an independent implementation: its mean/max error and failing-pixel count of the
     // CI render against the same render scaled by 1.02 must equal ours, and two renders with
     // different thread counts must be equal to it (exit 0 at zero thresholds).
-    if (run("command -v idiff >/dev/null") != 0) GTEST_SKIP() << "idiff not installed";
+    if (run_command("command -v idiff >/dev/null") != 0) GTEST_SKIP() << "idiff not installed";
     const SceneRef& s = GetParam();
     if (!fs::exists(s.dir + "/reference.json"))
         GTEST_SKIP() << "no reference.json (see ReferenceSet)";
@@ -220,7 +209,7 @@ TEST_P(Reference, IdiffAgreesWithCompare) {
     ASSERT_GT(ours.fail_pixels, 0u);
     ASSERT_LT(ours.fail_pixels, uint64_t(rgb.width) * rgb.height);
     std::string out;
-    const int rc = run("idiff -fail 3e-3 -warn 1e-3 " + a + " " + b, &out);
+    const int rc = run_command("idiff -fail 3e-3 -warn 1e-3 " + a + " " + b, &out);
     EXPECT_EQ(rc, 2) << out;
     EXPECT_EQ(int(ours.status), 2);
     // idiff prints 6 significant digits.
@@ -236,7 +225,7 @@ TEST_P(Reference, IdiffAgreesWithCompare) {
         const size_t line = out.rfind('\n', p);
         EXPECT_EQ(std::stoull(out.substr(line + 1)), count) << label << "\n" << out;
     }
-    EXPECT_EQ(run("idiff -fail 0 -warn 0 " + a + " " + a), 0);
+    EXPECT_EQ(run_command("idiff -fail 0 -warn 0 " + a + " " + a), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Reference, ::testing::ValuesIn(reference_scenes()), param_name);

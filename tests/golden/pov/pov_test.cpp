@@ -22,17 +22,6 @@ namespace {
 constexpr int kSuper = 8;       // POV-Ray sub-pixels per pixel and axis
 constexpr uint64_t kSpp = 256;  // Tessera samples per pixel
 
-int run(const std::string& cmd, std::string* output = nullptr) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    if (!p) return -1;
-    char buf[4096];
-    std::string out;
-    while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-    const int st = pclose(p);
-    if (output) *output = out;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
 struct PovStats {
     double mean_ratio = 0;  ///< Σ Tessera / Σ POV-Ray over R, G, B of every pixel
     int interior = 0, edge = 0;
@@ -99,7 +88,7 @@ std::string unsupported_reason(const std::string& scene) {
 }
 
 void check_scene(const std::string& name) {
-    if (run("command -v povray >/dev/null") != 0) GTEST_SKIP() << "povray is not installed";
+    if (run_command("command -v povray >/dev/null") != 0) GTEST_SKIP() << "povray is not installed";
     const std::string scene = source_path("tests/golden/pov/" + name + ".pbrt");
     const std::string why = unsupported_reason(scene);
     if (!why.empty()) GTEST_SKIP() << "the renderer does not accept " << name << " yet: " << why;
@@ -132,7 +121,7 @@ void check_scene(const std::string& name) {
     }
     std::remove(out.c_str());
     std::string log;
-    const int rc = run("cd " + dir + " && povray +I" + pov + " +O" + out + " +FE +W" +
+    const int rc = run_command("cd " + dir + " && povray +I" + pov + " +O" + out + " +FE +W" +
                            std::to_string(kSuper * po.width) + " +H" +
                            std::to_string(kSuper * po.height) + " -D -A -J -V -GA",
                        &log);
