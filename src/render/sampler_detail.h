@@ -33,4 +33,14 @@ struct StopState {
     bool note(const Task& t);
 };
 
+/// The end-of-run figures both samplers report the same way.
+inline void finish_stats(SamplerStats& stats, const DropTracker& drops, const StopState& stop,
+                         double merge_busy_seconds) {
+    stats.merge_busy_seconds = merge_busy_seconds;
+    stats.dropped = drops.count;
+    stats.has_first_dropped = drops.has_first;
+    stats.first_dropped = drops.first;
+    stats.stopped_early = stop.stop;
+}
+
 }  // namespace tessera::detail

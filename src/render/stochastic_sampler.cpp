@@ -186,11 +186,7 @@ SamplerStats ImageSampler::run_stochastic(const SampleSource& source, const Spla
     stats.samples = pixels * passes;
     stats.epochs = int(passes);
     stats.largest_batch = passes > 0 ? 1 : 0;
-    stats.merge_busy_seconds = busy;
-    stats.dropped = drops.count;
-    stats.has_first_dropped = drops.has_first;
-    stats.first_dropped = drops.first;
-    stats.stopped_early = stop.stop;
+    detail::finish_stats(stats, drops, stop, busy);
     return stats;
 }
 

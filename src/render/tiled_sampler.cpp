@@ -229,11 +229,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     stats.epochs = schedule.epochs();
     stats.largest_batch = schedule.largest_batch();
     stats.growth_signals = schedule.growth_signals();
-    stats.merge_busy_seconds = busy;
-    stats.dropped = drops.count;
-    stats.has_first_dropped = drops.has_first;
-    stats.first_dropped = drops.first;
-    stats.stopped_early = stop.stop;
+    detail::finish_stats(stats, drops, stop, busy);
     return stats;
 }
 
