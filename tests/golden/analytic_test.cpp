@@ -1,6 +1,9 @@
-// Unbiasedness against analytic solutions: the mean over 16 independent seeds of each scene's
-// image-mean luminance must match the closed-form value within 3 standard errors (the z-score
-// is reported). Scenes and derivations: tests/golden/scenes/*.pbrt.
+// Unbiasedness against analytic solutions: the mean over independent seeds (16 unless a test
+// says otherwise) of each scene's image-mean luminance must match the closed-form value. The
+// standard error is estimated from the seeds themselves, so (mean − expected)/SE follows Student's
+// t with seeds − 1 degrees of freedom, not a normal: the bound is the t quantile with the
+// two-sided false-alarm rate of a 3σ normal bound (p = 0.0027; 3.59 for 16 seeds, 3.03 for 256).
+// The z-score and the bound are reported. Scenes and derivations: tests/golden/scenes/*.pbrt.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -24,7 +27,40 @@ namespace {
 
 struct Estimate {
     double mean = 0, standard_error = 0;
+    int seeds = 0;
 };
+
+/// Two-sided critical value of Student's t with `dof` degrees of freedom at false-alarm rate p:
+/// Simpson integration of the density from 0 and bisection (|error| < 1e-6, plenty for a bound).
+double student_t_critical(int dof, double p) {
+    const double nu = dof;
+    const double c = std::exp(std::lgamma((nu + 1) / 2) - std::lgamma(nu / 2)) / std::sqrt(nu * kPi);
+    auto density = [&](double x) { return c * std::pow(1 + x * x / nu, -(nu + 1) / 2); };
+    auto tail = [&](double t) {  // P(|T| > t)
+        const int n = 4000;
+        const double h = t / n;
+        double s = density(0) + density(t);
+        for (int i = 1; i < n; ++i) s += density(i * h) * (i % 2 ? 4 : 2);
+        return 1 - 2 * s * h / 3;
+    };
+    double lo = 0, hi = 60;
+    for (int i = 0; i < 60; ++i) {
+        const double mid = (lo + hi) / 2;
+        (tail(mid) > p ? lo : hi) = mid;
+    }
+    return (lo + hi) / 2;
+}
+
+/// Mean and standard error of the mean of independent replicates.
+Estimate estimate(const std::vector<double>& v) {
+    Estimate e;
+    e.seeds = int(v.size());
+    e.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+    double var = 0;
+    for (double x : v) var += (x - e.mean) * (x - e.mean);
+    e.standard_error = std::sqrt(var / double(v.size() - 1) / double(v.size()));
+    return e;
+}
 
 /// Mean and standard error (over seeds) of the film-wide mean of value channel `channel`.
 Estimate over_seeds(RenderCommandOptions o, int seeds, int channel_from_xyz = 1) {
@@ -34,20 +70,17 @@ Estimate over_seeds(RenderCommandOptions o, int seeds, int channel_from_xyz = 1)
         const RenderRun r = render(o);
         m.push_back(channel_mean(*r.film, r.film->layout().xyz_channel() + channel_from_xyz));
     }
-    Estimate e;
-    e.mean = std::accumulate(m.begin(), m.end(), 0.0) / seeds;
-    double var = 0;
-    for (double v : m) var += (v - e.mean) * (v - e.mean);
-    var /= (seeds - 1);
-    e.standard_error = std::sqrt(var / seeds);
-    return e;
+    return estimate(m);
 }
 
+/// |mean − expected| / SE below the t bound equivalent to 3σ (see the top of the file).
 void expect_within_3_sigma(const Estimate& e, double expected, const char* what) {
     const double z = (e.mean - expected) / e.standard_error;
+    const double bound = student_t_critical(e.seeds - 1, 0.0027);
     std::cout << what << ": mean " << e.mean << " expected " << expected << " SE "
-              << e.standard_error << " z " << z << "\n";
-    EXPECT_LT(std::abs(z), 3.0) << what;
+              << e.standard_error << " z " << z << " (bound " << bound << ", " << e.seeds
+              << " seeds)\n";
+    EXPECT_LT(std::abs(z), bound) << what;
     EXPECT_GT(e.standard_error, 0.0) << what << ": no variance means the test measures nothing";
 }
 
@@ -61,6 +94,14 @@ RenderCommandOptions scene(const char* name, uint64_t spp) {
 }
 
 }  // namespace
+
+TEST(StatBound, StudentTCriticalValuesMatchPublishedTables) {
+    // Two-sided quantiles from standard t tables.
+    EXPECT_NEAR(student_t_critical(15, 0.001), 4.073, 2e-3);
+    EXPECT_NEAR(student_t_critical(10, 0.01), 3.169, 2e-3);
+    EXPECT_NEAR(student_t_critical(63, 0.05), 1.998, 2e-3);
+    EXPECT_NEAR(student_t_critical(100000, 0.0027), 3.000, 2e-3);  // → the normal's 3σ
+}
 
 TEST(Analytic, SphereInteriorRadianceIsOne) {
     // ρ = ½ sphere, point light of intensity π at the centre: L = 1 (luminance), all depths.
@@ -101,12 +142,7 @@ TEST(Analytic, SpectralBandsMatchFlatRadiance) {
             o.seed = 2000 + uint64_t(s);
             v.push_back(channel_mean(*render(o).film, band));
         }
-        Estimate e;
-        e.mean = std::accumulate(v.begin(), v.end(), 0.0) / 16;
-        double var = 0;
-        for (double x : v) var += (x - e.mean) * (x - e.mean);
-        e.standard_error = std::sqrt(var / 15 / 16);
-        expect_within_3_sigma(e, 0.0093583085, "flat band radiance");
+        expect_within_3_sigma(estimate(v), 0.0093583085, "flat band radiance");
     }
 }
 
@@ -124,15 +160,7 @@ std::array<Estimate, 3> rgb_over_seeds(RenderCommandOptions o, int seeds) {
         sum = sum * (1.0 / (double(reg.width()) * reg.height()));
         for (int c = 0; c < 3; ++c) m[size_t(c)].push_back(sum[c]);
     }
-    std::array<Estimate, 3> e;
-    for (int c = 0; c < 3; ++c) {
-        const auto& v = m[size_t(c)];
-        e[size_t(c)].mean = std::accumulate(v.begin(), v.end(), 0.0) / seeds;
-        double var = 0;
-        for (double x : v) var += (x - e[size_t(c)].mean) * (x - e[size_t(c)].mean);
-        e[size_t(c)].standard_error = std::sqrt(var / (seeds - 1) / seeds);
-    }
-    return e;
+    return {estimate(m[0]), estimate(m[1]), estimate(m[2])};
 }
 }  // namespace
 
@@ -188,11 +216,11 @@ std::string environment_scene(const std::string& name, int n,
 }
 }  // namespace
 
-// KNOWN FAILURE, disabled so that it stays visible ("YOU HAVE 1 DISABLED TEST") without hiding
-// anything: at 8 spp × 16 seeds the image mean is 0.9963 ± 0.0010 (z ≈ −3.9), at 512 spp
-// 0.9994 ± 0.0006; no sample is dropped. The half-bright test below passes. Not yet explained —
-// see the issue note; enable with --gtest_also_run_disabled_tests.
-TEST(Environment, DISABLED_ConstantMapFurnaceIsOne) {
+// 256 seeds: with 16 seeds this test once read 0.9963 ± 0.0010 (t = −3.9, a 1-in-700 draw of
+// seeds 1000–1015); 4096 seeds give 1.00000 ± 0.00008 (MIS) and the light-sampling-only estimator
+// agrees, so the estimator is unbiased and only the replicate count was too small. 256 seeds
+// resolve a bias of 0.1 %.
+TEST(Environment, ConstantMapFurnaceIsOne) {
     // An albedo-1 sphere inside a constant environment map of rgb (1,1,1): luminance 1 everywhere,
     // with the map both importance-sampled by NEE and hit by BSDF rays (MIS).
     RenderCommandOptions o;
@@ -210,7 +238,7 @@ Shape "sphere" "float radius" [1]
     o.spp = 8;
     o.threads = 2;
     o.spectrum = "s8v";
-    expect_within_3_sigma(over_seeds(o, 16), 1.0, "environment map furnace");
+    expect_within_3_sigma(over_seeds(o, 256), 1.0, "environment map furnace");
 }
 
 TEST(Environment, HalfBrightMapLightsAPlaneByItsUpperHemisphere) {
