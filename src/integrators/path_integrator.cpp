@@ -149,7 +149,7 @@ public:
                 const bool entering = dot(bs.wi, sp.ng) < 0;
                 inside = entering && mat->absorbs() ? mat : nullptr;
             }
-            prev_bsdf_pdf = bs.pdf;
+            prev_bsdf_pdf = bs.pdf_is_proportional ? mat->pdf(sp, wo, bs.wi) : bs.pdf;
             prev_p = sp.p;
             if (bs.eta != 1) eta_scale *= sqr(bs.eta);
             if (beta.is_black()) break;

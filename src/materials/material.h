@@ -18,6 +18,10 @@ struct BsdfSample {
     bool specular = false; ///< delta lobe: no MIS, no NEE at this vertex
     float eta = 1;         ///< relative IOR crossed (1 for reflection): RR's η² scaling
     bool transmission = false;  ///< wi is on the other side of the surface than wo
+    /// pdf is only proportional to the true density (a stochastic layered BSDF's random walk, as
+    /// pbrt-v4's pdfIsProportional): f/pdf is still the right throughput weight, but MIS must ask
+    /// Material::pdf() for the density.
+    bool pdf_is_proportional = false;
 };
 
 class Material {
