@@ -77,6 +77,16 @@ struct Frame {
                 {b, sign + n.y * n.y * a, -n.y},
                 n};
     }
+    /// Frame whose first axis is the tangent `dpdu` projected onto the plane of n (pbrt-v4's
+    /// shading frame: anisotropic roughness follows u); from_normal(n) when dpdu is zero or
+    /// parallel to n.
+    static Frame from_normal_tangent(const Vec3f& n, const Vec3f& dpdu) {
+        const Vec3f s = dpdu - n * dot(n, dpdu);
+        const float len2 = dot(s, s);
+        if (!(len2 > 1e-12f * std::max(1e-30f, dot(dpdu, dpdu)))) return from_normal(n);
+        const Vec3f x = s * (1.0f / std::sqrt(len2));
+        return {x, cross(n, x), n};
+    }
     Vec3f to_local(const Vec3f& v) const { return {dot(v, s), dot(v, t), dot(v, n)}; }
     Vec3f to_world(const Vec3f& v) const { return s * v.x + t * v.y + n * v.z; }
 };

@@ -12,7 +12,11 @@ struct SurfacePoint {
     Vec3f ng;  ///< unit geometric normal, on the shape's outside (orientation rules: see shapes)
     Vec3f ns;  ///< unit shading normal, same hemisphere as ng
     Vec2f uv;  ///< surface parameterisation
+    Vec3f dpdu{0, 0, 0};  ///< ∂p/∂u (not normalised; zero where a shape has no u direction)
 };
+
+/// The shading frame of a surface point: z = ns, x along dpdu (arbitrary when dpdu is zero).
+inline Frame shading_frame(const SurfacePoint& sp) { return Frame::from_normal_tangent(sp.ns, sp.dpdu); }
 
 struct ShapeSample {
     SurfacePoint sp;

@@ -54,13 +54,13 @@ SampledSpectrum ConductorMaterial::f_local(const SurfacePoint& sp, const Vec3f& 
 SampledSpectrum ConductorMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                      const SampledWavelengths& wl) const {
     if (distrib_.effectively_smooth()) return SampledSpectrum(0.0f);
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     return f_local(sp, fr.to_local(wo), fr.to_local(wi), wl);
 }
 
 float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Vec3f& wi_w) const {
     if (distrib_.effectively_smooth()) return 0;
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     const Vec3f wo = fr.to_local(wo_w), wi = fr.to_local(wi_w);
     if (wo.z * wi.z <= 0) return 0;
     Vec3f wm = wo + wi;
@@ -71,7 +71,7 @@ float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Ve
 
 bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0, float u1,
                                SampledWavelengths& wl, BsdfSample& out) const {
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
     out.eta = 1;

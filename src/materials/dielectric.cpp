@@ -58,18 +58,18 @@ float DielectricMaterial::pdf_local(const Vec3f& wo, const Vec3f& wi, float eta)
 
 SampledSpectrum DielectricMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                       const SampledWavelengths& wl) const {
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     return f_local(fr.to_local(wo), fr.to_local(wi), eta_at(wl.lambda[0]));
 }
 
 float DielectricMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const {
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     return pdf_local(fr.to_local(wo), fr.to_local(wi), eta_at(550.0f));
 }
 
 float DielectricMaterial::pdf_at(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                  const SampledWavelengths& wl) const {
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     return pdf_local(fr.to_local(wo), fr.to_local(wi), eta_at(wl.lambda[0]));
 }
 
@@ -78,7 +78,7 @@ bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float
     // Before anything can fail: every lobe of a dispersive interface depends on λ.
     if (dispersive()) wl.terminate_secondary();
     const float eta = eta_at(wl.lambda[0]);
-    const Frame fr = Frame::from_normal(sp.ns);
+    const Frame fr = shading_frame(sp);
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
 
