@@ -109,14 +109,31 @@ SampledSpectrum ImageInfiniteLight::texel(int x, int y, const SampledWavelengths
 }
 
 SampledSpectrum ImageInfiniteLight::Le(const Vec3f& w, const SampledWavelengths& wl) const {
+    // The nearest texel, as pbrt-v4's ImageLe (LookupNearestChannel): the emission is exactly the
+    // piecewise-constant function that the sampling density follows.
     const Vec2f uv = equal_area_sphere_to_square(normalize(light_from_world_.vector(w)));
-    // Bilinear over texel centres (pbrt-v4's Bilerp; edges clamp — the octahedral wrap of the
-    // border is approximated by clamping).
-    const float fx = uv.x * n_ - 0.5f, fy = uv.y * n_ - 0.5f;
-    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-    const float dx = fx - x0, dy = fy - y0;
-    return texel(x0, y0, wl) * ((1 - dx) * (1 - dy)) + texel(x0 + 1, y0, wl) * (dx * (1 - dy)) +
-           texel(x0, y0 + 1, wl) * ((1 - dx) * dy) + texel(x0 + 1, y0 + 1, wl) * (dx * dy);
+    return texel(int(uv.x * n_), int(uv.y * n_), wl);
+}
+
+double ImageInfiniteLight::upper_hemisphere_illuminance(const std::vector<std::array<float, 3>>& rgb,
+                                                        int n) {
+    // Σ luminance · ∫ cos⁺ dω over each texel; the map is equal-area, so each of k×k sub-texel
+    // points carries 4π/(n²k²) sr (texels cut by the horizon are integrated by their points).
+    constexpr int k = 4;
+    double e = 0;
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const auto& c = rgb[size_t(y) * n + x];
+            const double lum = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+            if (!(lum > 0)) continue;
+            double cos_sum = 0;
+            for (int j = 0; j < k; ++j)
+                for (int i = 0; i < k; ++i)
+                    cos_sum += std::max(0.0f, equal_area_square_to_sphere((x + (i + 0.5f) / k) / n,
+                                                                          (y + (j + 0.5f) / k) / n).z);
+            e += lum * cos_sum;
+        }
+    return e * 4 * kPi / (double(n) * n * k * k);
 }
 
 bool ImageInfiniteLight::sample_li(const Vec3f&, float u0, float u1, const SampledWavelengths& wl,

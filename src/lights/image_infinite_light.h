@@ -25,7 +25,11 @@ public:
     ImageInfiniteLight(std::vector<std::array<float, 3>> rgb, int n, float scale,
                        const Transform& world_from_light, float scene_radius);
 
+    /// Nearest-texel emission (pbrt-v4's ImageLe).
     SampledSpectrum Le(const Vec3f& w, const SampledWavelengths& wl) const override;
+    /// Illuminance of an upward (+z, light space) unoccluded patch under the map with texel
+    /// luminances 0.2126 R + 0.7152 G + 0.0722 B (before any scale).
+    static double upper_hemisphere_illuminance(const std::vector<std::array<float, 3>>& rgb, int n);
     bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
                    LightSample& out) const override;
     /// Solid-angle pdf of sampling direction w (world, unit).

@@ -392,8 +392,12 @@ private:
             // --- LightSource "infinite" with string filename: an environment map in pbrt-v4's
             // equal-area octahedral layout (a square image, any format OpenImageIO reads, linear
             // RGB), RGBIlluminantSpectrum per texel; float scale; importance-sampled by texel
-            // luminance and combined with BSDF sampling by MIS. (illuminance: not supported.)
-            reject_unimplemented(l, "LightSource", {"portal", "illuminance"}, o_);
+            // luminance and combined with BSDF sampling by MIS; float illuminance E: scale ·= E / E_map,
+            // E_map the illuminance the map gives an upward (+z in light space) patch, so that
+            // patch receives E. (pbrt-v4's code, lights.cpp:1641, weights texels by 2π/N instead
+            // of the 4π/N solid angle each covers, which doubles the illuminance it documents;
+            // Tessera gives the documented, physical value.)
+            reject_unimplemented(l, "LightSource", {"portal"}, o_);
             const Param* fp = l.params.find("filename");
             std::string path = l.params.get_string("filename", "");
             if (!path.empty() && path[0] != '/') {
@@ -420,8 +424,17 @@ private:
                     t[1] = cg >= 0 ? img.value(img.x0 + x, img.y0 + y, cg) : t[0];
                     t[2] = cb >= 0 ? img.value(img.x0 + x, img.y0 + y, cb) : t[0];
                 }
-            const float scale = l.params.get_float("scale", 1) /
-                                float(spectrum_to_photometric(d65_normalised()));
+            float scale = l.params.get_float("scale", 1) /
+                          float(spectrum_to_photometric(d65_normalised()));
+            const float e = l.params.get_float("illuminance", 0);
+            if (e > 0) {
+                const double e_map = ImageInfiniteLight::upper_hemisphere_illuminance(rgb, img.width);
+                if (!(e_map > 0))
+                    l.params.fail(*l.params.find("illuminance"),
+                                  "the map's upper hemisphere (+z) is black, so no scale gives it "
+                                  "an illuminance");
+                scale *= float(e / e_map);
+            }
             Scene* scene = scene_;
             const Transform xf = l.world_from_light;
             const int n = img.width;

@@ -262,3 +262,24 @@ Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "intege
     o.spectrum = "s8v";
     expect_within_3_sigma(over_seeds(o, 16), 1.0, "half-bright environment on a plane");
 }
+
+TEST(Environment, IlluminanceScalesTheMapToTheGivenValue) {
+    // "float illuminance" [3] on a map that is bright near the zenith and dim elsewhere: an
+    // upward ρ = ½ plane then reflects L = ρ·E/π = 1.5/π in luminance whatever the map's shape.
+    RenderCommandOptions o;
+    o.scene = environment_scene("illum", 64, [](const Vec3f& d) { return d.z > 0.8f ? 7.0f : 0.3f; }, R"(
+LookAt 0 0 1  0 0 0  0 1 0
+Camera "perspective" "float fov" [20]
+Film "rgb" "integer xresolution" [16] "integer yresolution" [16]
+PixelFilter "box"
+Integrator "path" "integer maxdepth" [1]
+WorldBegin
+LightSource "infinite" "string filename" "env.exr" "float illuminance" [3]
+Material "diffuse" "spectrum reflectance" [360 0.5 830 0.5]
+Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "integer indices" [0 1 2  0 2 3]
+)");
+    o.spp = 8;
+    o.threads = 2;
+    o.spectrum = "s8v";
+    expect_within_3_sigma(over_seeds(o, 16), 1.5 / kPi, "environment map with illuminance 3");
+}
