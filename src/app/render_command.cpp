@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -613,6 +614,23 @@ std::string replace_extension(const std::string& path, const std::string& ext) {
     return path.substr(0, dot) + ext;
 }
 
+/// Lower-case extension of a path ("" when none).
+std::string lower_extension(const std::string& path) {
+    std::string e = std::filesystem::path(path).extension().string();
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return e;
+}
+
+/// -o names what is written: an OpenEXR image, or a sample-range partial.
+void check_output_flag(const RenderCommandOptions& o) {
+    if (o.output.empty()) return;
+    const std::string e = lower_extension(o.output);
+    if (e == ".exr" || e == ".tspart") return;
+    throw FlagError("-o/--output: " + o.output + ": Tessera writes spectral OpenEXR images, so the "
+                    "name must end in .exr (or .tspart for a --sample-range partial)" +
+                    (e == ".png" ? "; use --png " + o.output + " for a tonemapped PNG" : ""));
+}
+
 int render(const RenderCommandOptions& cmdline) {
     // ---- resume: the checkpoint's options, overridden by the flags given now ----
     RenderCommandOptions o = cmdline;
@@ -633,6 +651,7 @@ int render(const RenderCommandOptions& cmdline) {
         o = merged;
     }
     if (o.scene.empty()) throw FlagError("a scene file is required (or --resume CHECKPOINT)");
+    check_output_flag(o);
     if (!(o.checkpoint_every > 0))
         throw FlagError("--checkpoint-every: must be > 0 seconds");
     if ((!o.checkpoint.empty() || ck) && o.sampler == "stochastic")
@@ -675,7 +694,19 @@ int render(const RenderCommandOptions& cmdline) {
     md["version"] = TESSERA_VERSION;
     const std::map<std::string, std::string> identity = picture_identity(*job, film, o);
 
-    std::string output = o.output.empty() ? (partial ? st.filename + ".tspart" : st.filename) : o.output;
+    // The Film's filename, when -o is not given: pbrt-v4 picks the format by extension. Tessera's
+    // image is always the spectral EXR, so a non-EXR name gets the EXR beside it (same stem), and
+    // a .png name also gets the tonemapped PNG pbrt would write there.
+    std::string output = o.output;
+    if (output.empty()) {
+        const std::string e = lower_extension(st.filename);
+        output = e == ".exr" ? st.filename : replace_extension(st.filename, ".exr");
+        if (e == ".png" && o.png.empty() && !partial) o.png = st.filename;
+        if (e != ".exr" && e != ".png" && !o.quiet)
+            std::cerr << "tessera: warning: Film \"filename\" " << st.filename
+                      << " is not an EXR; writing " << output << "\n";
+        if (partial) output += ".tspart";
+    }
     TonemapOptions tm;
     tm.exposure = o.exposure;
     tm.op = parse_tonemap_operator(o.tonemap);

@@ -53,6 +53,16 @@ check "missing scene exits 2" test $? -eq 2
 "$tessera" render "$scene" --threads 0 2> e6.err
 check "--threads 0 exits 2" test $? -eq 2
 check "--threads 0 names the flag" grep -q -- "--threads" e6.err
+"$tessera" render "$scene" "${common[@]}" -o image.png 2> e7.err
+check "-o with a .png name exits 2" test $? -eq 2
+check "-o with a .png name names the flag and suggests --png" grep -q -- "-o/--output.*--png" e7.err
+check "-o with a .png name writes nothing" test ! -e image.png
+# A Film filename ending in .png (pbrt-v4 would write a PNG): the EXR beside it and the PNG.
+sed 's/"string filename" *\[* *"[^"]*"/"string filename" "film-name.png"/' "$scene" > film-png.pbrt
+grep -q 'film-name.png' film-png.pbrt || echo "cli_test: the scene has no Film filename to replace"
+"$tessera" render film-png.pbrt "${common[@]}"
+check "Film filename .png: the EXR has the same stem" test -s film-name.exr
+check "Film filename .png: the PNG is written there" test "$(head -c 4 film-name.png | tail -c 3)" = PNG
 check "--version" eval "\"$tessera\" --version > version.txt"
 check "render --help" eval "\"$tessera\" render --help > help.txt"
 
