@@ -130,6 +130,7 @@ SurfacePoint QuadricShape::to_world_point(const Local& l) const {
     if (flip_) n = -n;
     sp.ng = sp.ns = n;
     sp.uv = l.uv;
+    sp.dpdu = Vec3f(to_world_.vector(l.dpdu));
     return sp;
 }
 
@@ -148,12 +149,7 @@ float QuadricShape::pdf_area(const SurfacePoint& on) const {
 }
 
 float QuadricShape::pdf_solid_angle(const Vec3f& ref, const SurfacePoint& on) const {
-    const Vec3f d = on.p - ref;
-    const float dist2 = length_squared(d);
-    if (dist2 == 0) return 0;
-    const float cos_l = std::abs(dot(on.ng, d)) / std::sqrt(dist2);
-    if (cos_l == 0) return 0;
-    return pdf_area(on) * dist2 / cos_l;
+    return area_to_solid_angle(ref, on, pdf_area(on));
 }
 
 void QuadricShape::bounds(Vec3f& lo, Vec3f& hi) const {
@@ -169,12 +165,7 @@ void QuadricShape::bounds(Vec3f& lo, Vec3f& hi) const {
             hi[k] = std::max(hi[k], float(w[k]));
         }
     }
-    // Float rounding of the transform (and flat boxes of disks): pad so no hit is culled.
-    for (int k = 0; k < 3; ++k) {
-        const float pad = 1e-5f * std::max(1.0f, std::max(std::abs(lo[k]), std::abs(hi[k])));
-        lo[k] -= pad;
-        hi[k] += pad;
-    }
+    pad_bounds(lo, hi);  // float rounding of the transform, flat boxes of disks
 }
 
 bool QuadricShape::intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax,
@@ -225,6 +216,7 @@ QuadricShape::Local DiskShape::local_at(const Vec3d& p) const {
     l.n = {0, 0, 1};
     const double rho = std::sqrt(p.x * p.x + p.y * p.y);
     l.uv = {float(azimuth(p) / phimax_), float((radius_ - rho) / (radius_ - inner_))};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 
@@ -272,6 +264,7 @@ QuadricShape::Local CylinderShape::local_at(const Vec3d& p) const {
     l.n = {l.p.x, l.p.y, 0};
     if (l.n.x == 0 && l.n.y == 0) l.n = {1, 0, 0};
     l.uv = {float(azimuth(l.p) / phimax_), float((l.p.z - zmin_) / (zmax_ - zmin_))};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 
@@ -324,6 +317,7 @@ QuadricShape::Local ConeShape::local_at(const Vec3d& p) const {
     // Outward normal (h cos φ, h sin φ, r); at the apex the direction is undefined: use +z.
     l.n = cur > 0 ? Vec3d{height_ * l.p.x / cur, height_ * l.p.y / cur, radius_} : Vec3d{0, 0, 1};
     l.uv = {float(azimuth(l.p) / phimax_), float(z / height_)};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 
@@ -376,6 +370,7 @@ QuadricShape::Local ParaboloidShape::local_at(const Vec3d& p) const {
     l.p = with_radius({p.x, p.y, z}, std::sqrt(z / k_));
     l.n = {2 * k_ * l.p.x, 2 * k_ * l.p.y, -1};  // ∇(kρ² − z): out of the bowl
     l.uv = {float(azimuth(l.p) / phimax_), float((z - zmin_) / (zmax_ - zmin_))};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 
@@ -470,6 +465,7 @@ QuadricShape::Local HyperboloidShape::local_at(const Vec3d& p) const {
     l.n = {l.p.x * dz_, l.p.y * dz_, -(qe_ + s * ee_)};
     if (l.n.x == 0 && l.n.y == 0 && l.n.z == 0) l.n = {0, 0, dz_};  // cone apex
     l.uv = {float(phi / phimax_), float(s)};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 

@@ -21,6 +21,12 @@ bool centred_sphere_roots(const Vec3d& o, const Vec3d& d, double r, double& t0, 
 /// Azimuth atan2(y, x) mapped to [0, 2π).
 double azimuth(const Vec3d& p);
 
+/// ∂p/∂u of a surface of revolution about z with u = φ/φmax: φmax·(−y, x, 0) (pbrt's dpdu
+/// for every quadric; zero on the axis).
+inline Vec3d azimuthal_dpdu(const Vec3d& p, double phimax) {
+    return {-phimax * p.y, phimax * p.x, 0};
+}
+
 /// Base of every quadric: the shape is defined in object space and placed by an affine
 /// object-to-world transform. Rays are intersected in object space (an affine map preserves the
 /// ray parameter t). Normals are the object-space orientation normal transformed as a normal,
@@ -56,11 +62,13 @@ class QuadricShape : public AnalyticShape {
     bool is_similarity() const { return similarity_; }
 
   protected:
-    /// Object-space surface point, its (unnormalised, non-zero) orientation normal, and uv.
+    /// Object-space surface point, its (unnormalised, non-zero) orientation normal, uv and
+    /// ∂p/∂u (pbrt's: u = φ/φmax, see azimuthal_dpdu).
     struct Local {
         Vec3d p;
         Vec3d n;
         Vec2f uv;
+        Vec3d dpdu;
     };
 
     QuadricShape(const Transform& object_to_world, bool flip);
@@ -78,7 +86,8 @@ class QuadricShape : public AnalyticShape {
     virtual double local_area() const = 0;
     virtual void local_bounds(Vec3d& lo, Vec3d& hi) const = 0;
 
-    /// World surface point of an object-space one (normal transformed, normalised, flipped).
+    /// World surface point of an object-space one (normal transformed, normalised, flipped;
+    /// dpdu transformed as a vector).
     SurfacePoint to_world_point(const Local& l) const;
     /// World area per object area at a point with object normal n.
     double jacobian(const Vec3d& n) const;

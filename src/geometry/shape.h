@@ -48,4 +48,12 @@ public:
     virtual SurfacePoint surface_at(const Vec3f& o, const Vec3f& d, float t) const = 0;
 };
 
+/// An area density at the surface point `on` converted to solid angle at `ref`:
+/// pdf_area · dist² / |cos θ_on|; 0 when ref lies on `on` or sees it edge-on.
+float area_to_solid_angle(const Vec3f& ref, const SurfacePoint& on, float pdf_area);
+
+/// Pads world bounds by a relative 1e-5 (at least 1e-5 absolute), so float rounding of a
+/// shape's transform or a flat box never culls a hit.
+void pad_bounds(Vec3f& lo, Vec3f& hi);
+
 }  // namespace tessera

@@ -94,6 +94,7 @@ QuadricShape::Local SphereShape::local_at(const Vec3d& p) const {
     const double theta = std::acos(std::clamp(l.p.z / radius_, -1.0, 1.0));
     l.uv = {float(azimuth(l.p) / phimax_),
             float((theta - theta_zmin_) / (theta_zmax_ - theta_zmin_))};
+    l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
 }
 

@@ -1,6 +1,7 @@
 // World-space triangle meshes: construction from scene data, surface points, area sampling.
 #include "geometry/triangle_mesh.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -28,10 +29,14 @@ TriangleMesh make_triangle_mesh(const Transform& object_to_world, bool reverse_o
     }
     m.p.reserve(p.size());
     for (const auto& v : p) m.p.push_back(object_to_world.point(v));
+    // Shading normals: transformed as normals (which already accounts for a mirroring
+    // transform) and reversed by ReverseOrientation only — pbrt-v4's TriangleMesh. The
+    // geometric normal (from the winding) is the one a handedness swap flips.
     for (const auto& v : n) {
         const Vec3f w = object_to_world.normal(v);
         const float l = length(w);
-        m.n.push_back(l > 0 ? w / l : Vec3f{0, 0, 1});
+        const Vec3f u = l > 0 ? w / l : Vec3f{0, 0, 1};
+        m.n.push_back(reverse_orientation ? -u : u);
     }
     m.uv = uv;
     m.flip_normals = reverse_orientation != object_to_world.swaps_handedness();
@@ -45,6 +50,26 @@ float TriangleMesh::triangle_area(uint32_t tri) const {
     return 0.5f * length(cross(p1 - p0, p2 - p0));
 }
 
+Vec3f TriangleMesh::triangle_dpdu(uint32_t tri) const {
+    const uint32_t i0 = indices[3 * tri], i1 = indices[3 * tri + 1], i2 = indices[3 * tri + 2];
+    const Vec3f dp02 = p[i0] - p[i2], dp12 = p[i1] - p[i2];
+    if (!uv.empty()) {
+        // pbrt-v4: solve dp02 = duv02.x·∂p/∂u + duv02.y·∂p/∂v (and the same for 12) for ∂p/∂u.
+        const Vec2f duv02 = uv[i0] - uv[i2], duv12 = uv[i1] - uv[i2];
+        const float det = duv02.x * duv12.y - duv02.y * duv12.x;
+        if (std::abs(det) >= 1e-9f) {
+            const Vec3f dpdu = (dp02 * duv12.y - dp12 * duv02.y) / det;
+            const Vec3f dpdv = (dp12 * duv02.x - dp02 * duv12.x) / det;
+            if (length_squared(cross(dpdu, dpdv)) > 0) return dpdu;
+        }
+    } else if (length_squared(cross(dp02, dp12)) > 0) {
+        return p[i1] - p[i0];  // what the solve gives for pbrt's default uvs
+    }
+    // Degenerate uv or triangle: any tangent of the geometric normal.
+    const Vec3f n = cross(dp02, dp12);
+    return length_squared(n) > 0 ? Frame::from_normal(normalize(n)).s : Vec3f{1, 0, 0};
+}
+
 SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
     const uint32_t i0 = indices[3 * tri], i1 = indices[3 * tri + 1], i2 = indices[3 * tri + 2];
     const float b0 = 1 - b1 - b2;
@@ -54,8 +79,7 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
     if (!n.empty()) {
         Vec3f ns = n[i0] * b0 + n[i1] * b1 + n[i2] * b2;
         const float l = length(ns);
-        ns = l > 0 ? ns / l : ng;
-        if (flip_normals) ns = -ns;
+        ns = l > 0 ? ns / l : (flip_normals ? -ng : ng);
         ng = face_forward(ng, ns);
         sp.ns = ns;
     } else {
@@ -66,8 +90,9 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
     if (!uv.empty()) {
         sp.uv = uv[i0] * b0 + uv[i1] * b1 + uv[i2] * b2;
     } else {
-        sp.uv = {b1, b2};  // pbrt-v4's default uvs (0,0), (1,0), (1,1) give these up to a shear
+        sp.uv = {b1 + b2, b2};  // pbrt-v4's default uvs (0,0), (1,0), (1,1)
     }
+    sp.dpdu = triangle_dpdu(tri);
     return sp;
 }
 

@@ -24,6 +24,10 @@ struct TriangleMesh {
     /// Surface data at barycentrics (b1, b2) of triangle `tri` (Embree's u, v).
     SurfacePoint surface_at(uint32_t tri, float b1, float b2) const;
     float triangle_area(uint32_t tri) const;
+    /// ∂p/∂u of triangle `tri` as pbrt-v4 computes it: from the vertex uv, or from pbrt's
+    /// default uv (0,0), (1,0), (1,1) (which gives p1 − p0) when the mesh has none; any tangent
+    /// when the uv or the triangle is degenerate. World space, not normalised.
+    Vec3f triangle_dpdu(uint32_t tri) const;
 };
 
 /// Builds a world-space mesh from object-space data (validates indices; throws

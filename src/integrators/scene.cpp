@@ -135,8 +135,8 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
     RayHit rh;
     if (!accel_.intersect(ray, rh)) return false;
     if (rh.inst_id != ~0u) {
-        // Shade in instance space, then move the point and normals to world space (normals by
-        // the inverse transpose: they stay outward under mirroring transforms).
+        // Shade in instance space, then move the point, normals and tangent to world space
+        // (normals by the inverse transpose: they stay outward under mirroring transforms).
         const Instance& inst = instances_[rh.inst_id];
         const Geometry& g = prototypes_[size_t(inst.prototype)][rh.geom_id];
         hit.t = rh.t;
@@ -155,6 +155,7 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.sp.p = inst.world_from_instance.point(sp.p);
         hit.sp.ng = normalize(inst.world_from_instance.normal(sp.ng));
         hit.sp.ns = normalize(inst.world_from_instance.normal(sp.ns));
+        hit.sp.dpdu = inst.world_from_instance.vector(sp.dpdu);  // a tangent: as a vector
         hit.sp.uv = sp.uv;
         return true;
     }

@@ -282,9 +282,9 @@ private:
         const auto em = emission(s);
         const std::string name = s.type + " @" + s.loc.to_string();
         const bool reverse = s.reverse_orientation;
-        if (is_analytic_shape_type(s.type)) {
-            // Analytic shapes: see scene/shape_factory.cpp for every type and parameter.
-            auto shape = make_analytic_shape(s.type, s.params, to_world, reverse);
+        // Analytic shapes and bilinear patches: see scene/shape_factory.cpp for every type and
+        // parameter. `power` normalises each shape (each patch) by its own area, as pbrt-v4.
+        const auto add_analytic = [&](std::unique_ptr<AnalyticShape> shape) {
             if (proto >= 0) {
                 scene_->add_prototype_shape(proto, std::move(shape), mat, name);
                 return;
@@ -292,6 +292,12 @@ private:
             SpectrumPtr le;
             if (em) le = power_scaled(*em, shape->area());
             scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name);
+        };
+        if (is_analytic_shape_type(s.type)) {
+            add_analytic(make_analytic_shape(s.type, s.params, to_world, reverse));
+        } else if (s.type == "bilinearmesh") {
+            for (auto& patch : make_bilinear_mesh(s.params, s.loc, to_world, reverse))
+                add_analytic(std::move(patch));
         } else if (s.type == "trianglemesh" || s.type == "plymesh") {
             // --- Shape "trianglemesh": point3 P; integer indices (optional for one triangle);
             // normal N; point2 uv. (vector3 S, integer faceIndices: accepted, unused.)
@@ -336,7 +342,7 @@ private:
             scene_->add_mesh(std::move(mesh), mat, em ? em->Le : nullptr, em ? em->two_sided : false,
                              name, per_tri);
         } else {
-            unsupported(s, "Shape", "sphere, disk, cylinder, cone, paraboloid, hyperboloid, trianglemesh, plymesh");
+            unsupported(s, "Shape", "sphere, disk, cylinder, cone, paraboloid, hyperboloid, bilinearmesh, trianglemesh, plymesh");
         }
     }
 

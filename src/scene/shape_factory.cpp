@@ -1,4 +1,4 @@
-// Shape directives → geometry: analytic quadrics and PLY meshes.
+// Shape directives → geometry: analytic quadrics, bilinear patch meshes and PLY meshes.
 //
 // Parameters (pbrt-v4 names and defaults; angles in degrees, lengths in object units):
 //   Shape "sphere"      float radius (1), zmin (−radius), zmax (radius), phimax (360).
@@ -18,6 +18,19 @@
 //                       ASCII or binary PLY; polygons are fan-triangulated; per-vertex normals
 //                       and uv are used when present. "displacement" and "edgelength"
 //                       (displacement mapping) are rejected as unsupported.
+//   Shape "bilinearmesh" point3 P (required); integer indices, 4 per patch in pbrt's corner
+//                       order p00 p10 p01 p11 (so the boundary is p00→p10→p11→p01; optional
+//                       when P has exactly 4 points); point2 uv and normal N, one per P
+//                       (optional). p(u,v) = lerp(u, lerp(v, p00, p01), lerp(v, p10, p11)),
+//                       intersected exactly; geometric normal ∂p/∂u × ∂p/∂v (normalised);
+//                       uv = (u, v), or the bilinear interpolation of "uv"; N gives
+//                       interpolated shading normals (the geometric normal is turned to their
+//                       side, as pbrt). One shape (and one area light, `power` normalised per
+//                       patch) per patch; area lights sample the bilinear warp of pbrt-v4
+//                       (uniform on parallelograms; pbrt's spherical-rectangle sampling is
+//                       not used). "string emissionfilename" is rejected as unsupported;
+//                       "integer faceIndices" is accepted and unused. Errors at the parameter:
+//                       index count not a multiple of 4, index out of range, uv/N count ≠ P's.
 // Validation (SceneError naming the parameter): every value finite; radius > 0; phimax in
 // (0, 360]; sphere/cylinder/paraboloid zmin ≠ zmax (after swapping; sphere after clamping);
 // paraboloid zmin ≥ 0; disk 0 ≤ innerradius < radius; cone height > 0; hyperboloid
@@ -29,6 +42,7 @@
 #include <filesystem>
 #include <initializer_list>
 
+#include "geometry/bilinear_patch.h"
 #include "geometry/quadrics.h"
 #include "geometry/sphere.h"
 
@@ -144,6 +158,67 @@ std::unique_ptr<AnalyticShape> make_analytic_shape(const std::string& type, cons
         return std::make_unique<HyperboloidShape>(m, p1, p2, phimax, flip);
     }
     return nullptr;
+}
+
+std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_mesh(const ParamDict& params,
+                                                               const FileLoc& loc,
+                                                               const Transform& world_from_object,
+                                                               bool reverse_orientation) {
+    const std::string ctx = context_of(params, "bilinearmesh");
+    if (const Param* p = params.find("emissionfilename"))
+        params.fail(*p, "image-driven emission sampling is not supported");
+    const std::vector<Vec3f> P = params.get_point3s("P");
+    std::vector<int> indices = params.get_ints("indices");
+    const std::vector<Vec2f> uv = params.get_point2s("uv");
+    const std::vector<Vec3f> N = params.get_normals("N");
+    params.get_ints("faceIndices");
+    if (P.empty()) throw SceneError(loc, ctx + ": parameter \"point3 P\" is required");
+    if (indices.empty()) {
+        if (P.size() != 4)
+            throw SceneError(loc, ctx +
+                                      ": parameter \"integer indices\" is required unless P "
+                                      "has exactly 4 points");
+        indices = {0, 1, 2, 3};
+    }
+    if (indices.size() % 4 != 0)
+        params.fail(
+            *params.find("indices"),
+            "number of indices (" + std::to_string(indices.size()) + ") is not a multiple of 4");
+    for (int i : indices)
+        if (i < 0 || size_t(i) >= P.size())
+            params.fail(*params.find("indices"), "vertex index " + std::to_string(i) +
+                                                     " out of range [0, " +
+                                                     std::to_string(P.size()) + ")");
+    const auto count_matches = [&](const char* name, size_t n) {
+        if (n != 0 && n != P.size())
+            params.fail(*params.find(name),
+                        std::to_string(n) + " values but P has " + std::to_string(P.size()));
+    };
+    count_matches("uv", uv.size());
+    count_matches("N", N.size());
+
+    const bool flip = reverse_orientation != world_from_object.swaps_handedness();
+    std::vector<std::unique_ptr<AnalyticShape>> patches;
+    for (size_t k = 0; k < indices.size(); k += 4) {
+        BilinearPatchCorners c;
+        std::array<Vec2f, 4> cuv;
+        std::array<Vec3f, 4> cn;
+        for (int j = 0; j < 4; ++j) {
+            const size_t i = size_t(indices[k + size_t(j)]);
+            c.p[size_t(j)] = world_from_object.point(P[i]);
+            if (!uv.empty()) cuv[size_t(j)] = uv[i];
+            if (!N.empty()) {
+                // As pbrt-v4: transformed (not normalised) and negated for ReverseOrientation
+                // only (the normal transform already keeps N on its side under a mirror).
+                const Vec3f w = world_from_object.normal(N[i]);
+                cn[size_t(j)] = reverse_orientation ? -w : w;
+            }
+        }
+        if (!uv.empty()) c.uv = cuv;
+        if (!N.empty()) c.n = cn;
+        patches.push_back(std::make_unique<BilinearPatchShape>(c, flip));
+    }
+    return patches;
 }
 
 MeshData load_plymesh(const ParamDict& params, const FileLoc& loc) {

@@ -1,9 +1,10 @@
-// Builds analytic shapes (sphere, disk, cylinder, cone, paraboloid, hyperboloid) and reads
-// plymesh files from pbrt-v4 Shape directives, validating their parameters.
+// Builds analytic shapes (sphere, disk, cylinder, cone, paraboloid, hyperboloid, bilinear
+// patches) and reads plymesh files from pbrt-v4 Shape directives, validating their parameters.
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/transform.h"
 #include "geometry/ply_mesh.h"
@@ -23,6 +24,17 @@ bool is_analytic_shape_type(const std::string& type);
 std::unique_ptr<AnalyticShape> make_analytic_shape(const std::string& type, const ParamDict& params,
                                                    const Transform& world_from_object,
                                                    bool reverse_orientation);
+
+/// The patches of a `Shape "bilinearmesh"` directive at `loc`, one shape per patch (pbrt-v4
+/// makes one shape, and one area light, per patch): world-space corners, optional uv and
+/// shading normals. Marks the parameters it reads used. Throws SceneError at the offending
+/// parameter for an index count that is not a multiple of 4, an index out of range, uv or N
+/// counts that differ from P's, and "emissionfilename" (unsupported); at `loc` when P is
+/// missing, or indices are missing and P does not hold exactly 4 points.
+std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_mesh(const ParamDict& params,
+                                                               const FileLoc& loc,
+                                                               const Transform& world_from_object,
+                                                               bool reverse_orientation);
 
 /// The object-space mesh of a `Shape "plymesh"` directive at `loc`: reads "string filename"
 /// (relative paths are relative to the directory of the scene file holding the parameter).

@@ -24,6 +24,11 @@ add_test(NAME golden.instancing_matches_flat
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/instancing)
 set_tests_properties(golden.instancing_matches_flat PROPERTIES LABELS golden)
 
+add_test(NAME golden.bilinear_matches_triangles
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bilinear_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bilinear)
+set_tests_properties(golden.bilinear_matches_triangles PROPERTIES LABELS golden)
+
 # Reference images (references/scenes/*/reference*, made by scripts/update-references): hash of
 # the CI render, z-test against reference mean + variance, its negative control, idiff.
 add_executable(tessera_reference_tests reference_test.cpp)

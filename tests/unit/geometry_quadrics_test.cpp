@@ -1,6 +1,7 @@
 // Quadrics and partial spheres: hits at known t, clipping (zmin/zmax/phimax/inner radius), rays
 // from inside, normals and orientation, uv, areas against formulas or independent quadrature,
-// uniform area sampling, solid-angle pdfs, transformed instances, and the shape factory.
+// uniform area sampling, solid-angle pdfs, transformed instances, the shape factory, and ∂p/∂u
+// (pbrt's, u = φ/φmax) of every quadric and of triangle meshes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "geometry/quadrics.h"
 #include "geometry/sphere.h"
+#include "geometry/triangle_mesh.h"
 #include "scene/shape_factory.h"
 
 using namespace tessera;
@@ -785,4 +787,132 @@ TEST(ShapeFactory, MirrorTransformXorReverseOrientationFlipsNormals) {
         EXPECT_GT(normal_x(type, mirror, false), 0) << type;  // pbrt: handedness swap flips
         EXPECT_LT(normal_x(type, mirror, true), 0) << type;
     }
+}
+
+// --- ∂p/∂u ----------------------------------------------------------------------------------
+
+namespace {
+
+/// dpdu against the shape's own parameterisation: turning a surface point by ±h·φmax about the
+/// object z axis changes its uv (the shape's surface_at says) by (±h, 0), and the central
+/// difference of those two points is dpdu; dpdu is a tangent (⟂ ng).
+void check_dpdu(const QuadricShape& s, double phimax_deg) {
+    const Transform& m = s.object_to_world();
+    const Transform inv = m.inverse();
+    const double phimax = rad(phimax_deg), h = 1e-3;
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<float> U(0, 1);
+    int tested = 0;
+    for (int i = 0; i < 300; ++i) {
+        const SurfacePoint sp = s.sample_area(U(rng), U(rng)).sp;
+        if (sp.uv.x < 0.01f || sp.uv.x > 0.99f) continue;  // keep u ± h inside [0, 1]
+        const Vec3d po = inv.point(Vec3d(sp.p));
+        if (rho_of(po) < 1e-2) continue;  // on the axis there is no u direction
+        Vec3d turned[2];
+        for (int k = 0; k < 2; ++k) {
+            const double a = (k == 0 ? h : -h) * phimax;
+            turned[k] = m.point(Vec3d{po.x * std::cos(a) - po.y * std::sin(a),
+                                      po.x * std::sin(a) + po.y * std::cos(a), po.z});
+            const SurfacePoint q = s.surface_at(Vec3f(turned[k]), {0, 0, 1}, 0);
+            EXPECT_NEAR(q.uv.x, sp.uv.x + (k == 0 ? h : -h), 2e-5);
+            EXPECT_NEAR(q.uv.y, sp.uv.y, 2e-5);
+        }
+        const Vec3d fd = (turned[0] - turned[1]) / (2 * h);
+        EXPECT_NEAR(length(Vec3d(sp.dpdu) - fd), 0, 1e-3 * length(fd));
+        EXPECT_NEAR(dot(normalize(sp.dpdu), sp.ng), 0, 1e-4);
+        ++tested;
+    }
+    EXPECT_GT(tested, 200);
+}
+
+/// Rotation, translation and a non-uniform scale: dpdu must transform as a vector.
+Transform sheared() { return instance_transform() * Transform::scale({1, 2, 0.5}); }
+
+}  // namespace
+
+TEST(QuadricDpdu, EveryShapeMatchesFiniteDifferencesInU) {
+    for (const Transform& m : {Transform(), sheared()}) {
+        check_dpdu(SphereShape(m, 1.5f, -1, 1.2f, 270, false), 270);
+        check_dpdu(SphereShape(m, 1, false), 360);
+        check_dpdu(DiskShape(m, 0.5f, 2, 0.5f, 300, false), 300);
+        check_dpdu(CylinderShape(m, 1, -1, 2, 200, true), 200);
+        check_dpdu(ConeShape(m, 1, 2, 360, false), 360);
+        check_dpdu(ParaboloidShape(m, 1, 0.2f, 1, 330, false), 330);
+        check_dpdu(HyperboloidShape(m, kP1, kP2, 250, false), 250);
+    }
+}
+
+TEST(QuadricDpdu, PbrtConventionAtKnownPoints) {
+    // pbrt: ∂p/∂u = φmax·(−y, x, 0) in object space.
+    const DiskShape disk(Transform(), 0, 2, 0, 180, false);
+    const SurfacePoint d = disk.surface_at({1, 0, 1}, {0, 0, -1}, 1);
+    expect_vec_near(d.dpdu, {0, float(M_PI), 0}, 1e-5f);
+    const CylinderShape cyl(Transform::rotate(90, {1, 0, 0}), 2, -1, 1, 360, false);
+    const Hit c = cast(cyl, {0, 0, 5}, {0, 0, -1});  // object (0, 2, 0) seen along world −z
+    ASSERT_TRUE(c.hit);
+    expect_vec_near(c.sp.dpdu,
+                    Vec3f(Transform::rotate(90, {1, 0, 0}).vector(Vec3d{-4 * M_PI, 0, 0})), 1e-4f);
+}
+
+TEST(TriangleMeshSemantics, DefaultUvIsPbrts) {
+    // pbrt-v4's default per-vertex uv (0,0), (1,0), (1,1): uv = b1·(1,0) + b2·(1,1).
+    const std::vector<Vec3f> P = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+    const TriangleMesh mesh = make_triangle_mesh(Transform(), false, P, {0, 1, 2}, {}, {});
+    const SurfacePoint sp = mesh.surface_at(0, 0.25f, 0.5f);
+    EXPECT_FLOAT_EQ(sp.uv.x, 0.75f);
+    EXPECT_FLOAT_EQ(sp.uv.y, 0.5f);
+}
+
+TEST(TriangleMeshSemantics, ShadingNormalsFollowReverseOrientationNotHandedness) {
+    // pbrt-v4: N is transformed as a normal and negated by ReverseOrientation only; the
+    // geometric normal is turned to its side. A mirroring transform alone keeps N's direction
+    // (as transformed), ReverseOrientation flips it.
+    const std::vector<Vec3f> P = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const std::vector<Vec3f> N = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+    const Transform mirror_x = Transform::scale({-1, 1, 1});
+    ASSERT_TRUE(mirror_x.swaps_handedness());
+    for (bool reverse : {false, true}) {
+        for (const Transform* t : {static_cast<const Transform*>(nullptr), &mirror_x}) {
+            const Transform xf = t ? *t : Transform();
+            const TriangleMesh mesh = make_triangle_mesh(xf, reverse, P, {0, 1, 2}, N, {});
+            const SurfacePoint sp = mesh.surface_at(0, 0.3f, 0.3f);
+            const float want = reverse ? -1.0f : 1.0f;  // the transformed N is still +z
+            EXPECT_FLOAT_EQ(sp.ns.z, want) << "reverse " << reverse << " mirror " << (t != nullptr);
+            EXPECT_GT(dot(sp.ng, sp.ns), 0.0f);
+        }
+    }
+    // Without N the geometric normal flips with ReverseOrientation xor handedness.
+    const TriangleMesh plain = make_triangle_mesh(mirror_x, false, P, {0, 1, 2}, {}, {});
+    const Vec3f wound = cross(plain.p[1] - plain.p[0], plain.p[2] - plain.p[0]);
+    EXPECT_LT(dot(plain.surface_at(0, 0.3f, 0.3f).ng, wound), 0.0f);
+}
+
+TEST(TriangleDpdu, FromUvDefaultUvAndDegenerateUv) {
+    const std::vector<Vec3f> P = {{0, 0, 0}, {2, 0, 0}, {0, 1, 1}};
+    const Transform m = sheared();
+    // With uv: p is affine in uv; ∂p/∂u at fixed v by differences of the uv → p map.
+    const std::vector<Vec2f> uv = {{0.1f, 0.2f}, {0.7f, 0.3f}, {0.2f, 0.9f}};
+    const TriangleMesh mesh = make_triangle_mesh(m, false, P, {0, 1, 2}, {}, uv);
+    auto point_of_uv = [&](double u, double v) {
+        // Solve uv = uv0 + b1 (uv1 − uv0) + b2 (uv2 − uv0) for the barycentrics.
+        const double a = uv[1].x - uv[0].x, b = uv[2].x - uv[0].x, c = uv[1].y - uv[0].y,
+                     d = uv[2].y - uv[0].y, x = u - uv[0].x, y = v - uv[0].y, det = a * d - b * c;
+        const double b1 = (x * d - b * y) / det, b2 = (a * y - c * x) / det;
+        return Vec3d(mesh.p[0]) * (1 - b1 - b2) + Vec3d(mesh.p[1]) * b1 + Vec3d(mesh.p[2]) * b2;
+    };
+    const SurfacePoint sp = mesh.surface_at(0, 0.3f, 0.3f);
+    const double h = 1e-3;
+    const Vec3d fd =
+        (point_of_uv(sp.uv.x + h, sp.uv.y) - point_of_uv(sp.uv.x - h, sp.uv.y)) / (2 * h);
+    EXPECT_NEAR(length(Vec3d(sp.dpdu) - fd), 0, 1e-4 * length(fd));
+    EXPECT_NEAR(dot(normalize(sp.dpdu), sp.ng), 0, 1e-5);
+    // No uv: pbrt's default (0,0), (1,0), (1,1) gives ∂p/∂u = p1 − p0.
+    const TriangleMesh plain = make_triangle_mesh(m, false, P, {0, 1, 2}, {}, {});
+    expect_vec_near(plain.surface_at(0, 0.2f, 0.5f).dpdu, plain.p[1] - plain.p[0], 1e-5f);
+    // Degenerate uv (all equal): some unit-scale tangent of the triangle.
+    const TriangleMesh flat =
+        make_triangle_mesh(m, false, P, {0, 1, 2}, {}, {{0.5f, 0.5f}, {0.5f, 0.5f}, {0.5f, 0.5f}});
+    const SurfacePoint q = flat.surface_at(0, 0.2f, 0.5f);
+    EXPECT_GT(length(q.dpdu), 0.5f);
+    EXPECT_NEAR(dot(normalize(q.dpdu), q.ng), 0, 1e-5);
 }

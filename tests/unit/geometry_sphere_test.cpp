@@ -1,6 +1,6 @@
 // Ray–sphere intersection in every configuration of the thesis' figure 8 (miss, tangent, two
 // hits, origin inside, sphere behind the origin), plus far-away and grazing rays checked against
-// a double-precision reference, and sphere sampling pdfs.
+// a double-precision reference, sphere sampling pdfs, and ∂p/∂u on the world-space fast path.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -171,4 +171,27 @@ TEST(SphereShape, SolidAngleEstimateOfSubtendedAngle) {
     }
     const double expected = 2 * M_PI * (1 - std::sqrt(1 - 1.0 / 9));
     EXPECT_NEAR(sum / n, expected, expected * 0.01);
+}
+
+TEST(SphereShape, DpduOnTheWorldSpacePathIsPbrts) {
+    // Full sphere under a similarity (intersected in world space): ∂p/∂u = 2π·(−y, x, 0) in
+    // object space, scaled and rotated with the transform; ⟂ ng; ≈ finite differences in φ.
+    const Transform m = Transform::translate({1, 2, 3}) * Transform::rotate(90, {0, 0, 1}) *
+                        Transform::scale({2, 2, 2});
+    const SphereShape s(m, 1.0f, false);
+    // Object (1, 0, 0) is world (1, 4, 3); its ∂p/∂u is object (0, 2π, 0) → world (−4π, 0, 0).
+    float t;
+    ASSERT_TRUE(s.intersect({1, 10, 3}, {0, -1, 0}, 0, kInfinity, t));
+    const SurfacePoint sp = s.surface_at({1, 10, 3}, {0, -1, 0}, t);
+    EXPECT_NEAR(sp.dpdu.x, -4 * M_PI, 1e-4);
+    EXPECT_NEAR(sp.dpdu.y, 0, 1e-4);
+    EXPECT_NEAR(sp.dpdu.z, 0, 1e-4);
+    // Cone-sampled points (solid-angle path) carry dpdu too.
+    ShapeSample ss;
+    ASSERT_TRUE(s.sample_solid_angle({10, 10, 10}, 0.3f, 0.7f, ss));
+    const Vec3d c{1, 2, 3};
+    const Vec3d r = Vec3d(ss.sp.p) - c;  // world radius vector; u turns it about world z
+    const Vec3d expected = Vec3d{-r.y, r.x, 0} * (2 * M_PI);
+    EXPECT_NEAR(length(Vec3d(ss.sp.dpdu) - expected), 0, 1e-4 * length(expected));
+    EXPECT_NEAR(dot(ss.sp.dpdu, ss.sp.ng), 0, 1e-4f * length(ss.sp.dpdu));
 }
