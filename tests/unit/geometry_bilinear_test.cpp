@@ -120,7 +120,9 @@ TEST(BilinearPatch, HitsMatchDoubleNewtonReference) {
             EXPECT_NEAR(dot(Vec3d(sp.ng), n), 1, 1e-5);
         }
         EXPECT_GT(checked, 1000);
-        if (c.p[3].z == 0) EXPECT_EQ(earlier, 0);  // planar: a single hit
+        if (c.p[3].z == 0) {
+            EXPECT_EQ(earlier, 0);  // planar: a single hit
+        }
     }
 }
 
