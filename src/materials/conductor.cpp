@@ -23,9 +23,8 @@ std::shared_ptr<ConductorMaterial> ConductorMaterial::from_reflectance(
         new ConductorMaterial(nullptr, nullptr, std::move(reflectance), distrib));
 }
 
-SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_theta,
-                                           const SampledWavelengths& wl) const {
-    SampledSpectrum eta, k;
+void ConductorMaterial::ior(const SurfacePoint& sp, const SampledWavelengths& wl,
+                            SampledSpectrum& eta, SampledSpectrum& k) const {
     if (reflectance_) {
         const SampledSpectrum r = reflectance_->eval(sp, wl);
         eta = SampledSpectrum(1.0f);
@@ -37,36 +36,72 @@ SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_the
         eta = eta_->eval(sp, wl);
         k = k_->eval(sp, wl);
     }
+}
+
+SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_theta,
+                                           const SampledWavelengths& wl) const {
+    SampledSpectrum eta, k;
+    ior(sp, wl, eta, k);
     return fresnel_conductor(std::abs(cos_theta), eta, k);
 }
 
-SampledSpectrum ConductorMaterial::f_local(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
-                                           const SampledWavelengths& wl) const {
-    if (wo.z * wi.z <= 0) return SampledSpectrum(0.0f);
+ConductorLobe ConductorMaterial::lobe(const SurfacePoint& sp, const SampledWavelengths& wl) const {
+    ConductorLobe l{distrib_, {}, {}};
+    ior(sp, wl, l.eta, l.k);
+    return l;
+}
+
+SampledSpectrum ConductorLobe::f(const Vec3f& wo, const Vec3f& wi) const {
+    if (specular() || wo.z * wi.z <= 0) return SampledSpectrum(0.0f);
     const float cos_o = std::abs(wo.z), cos_i = std::abs(wi.z);
     Vec3f wm = wi + wo;
     if (length_squared(wm) == 0) return SampledSpectrum(0.0f);
     wm = normalize(wm);
-    const SampledSpectrum F = fresnel(sp, dot(wo, wm), wl);
-    return F * (distrib_.D(wm) * distrib_.G(wo, wi) / (4 * cos_i * cos_o));
+    const SampledSpectrum F = fresnel_conductor(std::abs(dot(wo, wm)), eta, k);
+    return F * (distrib.D(wm) * distrib.G(wo, wi) / (4 * cos_i * cos_o));
+}
+
+float ConductorLobe::pdf(const Vec3f& wo, const Vec3f& wi) const {
+    if (specular() || wo.z * wi.z <= 0) return 0;
+    Vec3f wm = wo + wi;
+    if (length_squared(wm) == 0) return 0;
+    wm = face_forward(normalize(wm), Vec3f{0, 0, 1});
+    return distrib.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
+}
+
+bool ConductorLobe::sample(const Vec3f& wo, float u0, float u1, BsdfSample& out) const {
+    out.eta = 1;
+    out.transmission = false;
+    if (specular()) {
+        out.wi = {-wo.x, -wo.y, wo.z};
+        out.f = fresnel_conductor(std::abs(out.wi.z), eta, k) * (1 / std::abs(out.wi.z));
+        out.pdf = 1;
+        out.specular = true;
+        return true;
+    }
+    if (wo.z == 0) return false;
+    const Vec3f wm = distrib.sample_wm(wo, u0, u1);
+    const Vec3f wi = reflect(wo, wm);
+    if (wo.z * wi.z <= 0) return false;
+    out.pdf = distrib.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
+    if (!(out.pdf > 0)) return false;
+    out.wi = wi;
+    out.f = f(wo, wi);
+    out.specular = false;
+    return true;
 }
 
 SampledSpectrum ConductorMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                      const SampledWavelengths& wl) const {
     if (distrib_.effectively_smooth()) return SampledSpectrum(0.0f);
     const Frame fr = shading_frame(sp);
-    return f_local(sp, fr.to_local(wo), fr.to_local(wi), wl);
+    return lobe(sp, wl).f(fr.to_local(wo), fr.to_local(wi));
 }
 
 float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Vec3f& wi_w) const {
     if (distrib_.effectively_smooth()) return 0;
     const Frame fr = shading_frame(sp);
-    const Vec3f wo = fr.to_local(wo_w), wi = fr.to_local(wi_w);
-    if (wo.z * wi.z <= 0) return 0;
-    Vec3f wm = wo + wi;
-    if (length_squared(wm) == 0) return 0;
-    wm = face_forward(normalize(wm), Vec3f{0, 0, 1});
-    return distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
+    return ConductorLobe{distrib_, {}, {}}.pdf(fr.to_local(wo_w), fr.to_local(wi_w));
 }
 
 bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0, float u1,
@@ -74,24 +109,9 @@ bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float,
     const Frame fr = shading_frame(sp);
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
-    out.eta = 1;
-    out.transmission = false;
-    if (distrib_.effectively_smooth()) {
-        const Vec3f wi{-wo.x, -wo.y, wo.z};
-        out.wi = fr.to_world(wi);
-        out.f = fresnel(sp, wi.z, wl) * (1 / std::abs(wi.z));
-        out.pdf = 1;
-        out.specular = true;
-        return true;
-    }
-    const Vec3f wm = distrib_.sample_wm(wo, u0, u1);
-    const Vec3f wi = reflect(wo, wm);
-    if (wo.z * wi.z <= 0) return false;
-    out.pdf = distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm)));
-    if (!(out.pdf > 0)) return false;
-    out.wi = normalize(fr.to_world(wi));
-    out.f = f_local(sp, wo, wi, wl);
-    out.specular = false;
+    if (!lobe(sp, wl).sample(wo, u0, u1, out)) return false;
+    // The mirror direction is exact in the world; a microfacet reflection is renormalised.
+    out.wi = out.specular ? fr.to_world(out.wi) : normalize(fr.to_world(out.wi));
     return true;
 }
 

@@ -8,6 +8,22 @@
 
 namespace tessera {
 
+/// pbrt-v4's ConductorBxDF in a local frame (z = normal; both sides reflect): a mirror when the
+/// distribution is smooth, Trowbridge–Reitz microfacet reflection otherwise, with the complex
+/// relative IOR η + iκ per wavelength. Shared by ConductorMaterial and the coated conductor.
+struct ConductorLobe {
+    TrowbridgeReitz distrib{0, 0};
+    SampledSpectrum eta, k;
+
+    bool specular() const { return distrib.effectively_smooth(); }
+    /// D·F·G / (4 |cos θo| |cos θi|) for wo, wi on the same side; 0 otherwise and when smooth.
+    SampledSpectrum f(const Vec3f& wo, const Vec3f& wi) const;
+    /// Visible-normal density converted to wi; 0 when smooth or on opposite sides.
+    float pdf(const Vec3f& wo, const Vec3f& wi) const;
+    /// Mirror (pdf 1, specular) or a reflection about a visible normal from (u0, u1); local wi.
+    bool sample(const Vec3f& wo, float u0, float u1, BsdfSample& out) const;
+};
+
 class ConductorMaterial final : public Material {
   public:
     /// Complex IOR from eta (η) and k (κ) textures (dimensionless, per wavelength).
@@ -32,16 +48,19 @@ class ConductorMaterial final : public Material {
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
     std::string name() const override { return "conductor"; }
 
+    /// Complex IOR (η, κ) at sp and wl (from the reflectance form when given).
+    void ior(const SurfacePoint& sp, const SampledWavelengths& wl, SampledSpectrum& eta,
+             SampledSpectrum& k) const;
     /// Per-wavelength Fresnel reflectance at |cos θ| = cos_theta for surface point sp.
     SampledSpectrum fresnel(const SurfacePoint& sp, float cos_theta,
                             const SampledWavelengths& wl) const;
     const TrowbridgeReitz& distribution() const { return distrib_; }
+    /// The local-frame lobe at sp with η, κ evaluated at wl.
+    ConductorLobe lobe(const SurfacePoint& sp, const SampledWavelengths& wl) const;
 
   private:
     ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, SpectrumTexturePtr reflectance,
                       TrowbridgeReitz distrib);
-    SampledSpectrum f_local(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
-                            const SampledWavelengths& wl) const;
 
     SpectrumTexturePtr eta_, k_, reflectance_;  // reflectance_ set ⇔ the "reflectance" form
     TrowbridgeReitz distrib_;

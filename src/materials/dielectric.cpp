@@ -21,27 +21,41 @@ bool DielectricMaterial::is_specular() const {
     return smooth() || (eta_->is_constant() && eta_at(550.0f) == 1.0f);
 }
 
-SampledSpectrum DielectricMaterial::f_local(const Vec3f& wo, const Vec3f& wi, float eta) const {
-    if (eta == 1 || smooth()) return SampledSpectrum(0.0f);
+float DielectricLobe::f(const Vec3f& wo, const Vec3f& wi, bool radiance) const {
+    if (eta == 1 || specular()) return 0;
     const float cos_o = wo.z, cos_i = wi.z;
-    if (cos_i == 0 || cos_o == 0) return SampledSpectrum(0.0f);
+    if (cos_i == 0 || cos_o == 0) return 0;
     const bool reflect = cos_i * cos_o > 0;
     const float etap = reflect ? 1.0f : (cos_o > 0 ? eta : 1 / eta);
     Vec3f wm = wi * etap + wo;
-    if (length_squared(wm) == 0) return SampledSpectrum(0.0f);
+    if (length_squared(wm) == 0) return 0;
     wm = face_forward(normalize(wm), Vec3f{0, 0, 1});
     // Microfacets seen from behind by either direction cannot connect them.
-    if (dot(wm, wi) * cos_i < 0 || dot(wm, wo) * cos_o < 0) return SampledSpectrum(0.0f);
+    if (dot(wm, wi) * cos_i < 0 || dot(wm, wo) * cos_o < 0) return 0;
     const float F = fresnel_dielectric(dot(wo, wm), eta);
-    const float dg = distrib_.D(wm) * distrib_.G(wo, wi);
-    if (reflect) return SampledSpectrum(dg * F / std::abs(4 * cos_i * cos_o));
+    const float dg = distrib.D(wm) * distrib.G(wo, wi);
+    if (reflect) return dg * F / std::abs(4 * cos_i * cos_o);
     const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap) * cos_i * cos_o;
     const float ft = dg * (1 - F) * std::abs(dot(wi, wm) * dot(wo, wm) / denom);
-    return SampledSpectrum(ft / sqr(etap));
+    return radiance ? ft / sqr(etap) : ft;
 }
 
-float DielectricMaterial::pdf_local(const Vec3f& wo, const Vec3f& wi, float eta) const {
-    if (eta == 1 || smooth()) return 0;
+namespace {
+/// Probabilities of choosing reflection / transmission given the Fresnel R and the allowed
+/// lobes: pbrt's pr/(pr + pt), written so that the unrestricted case is exactly (R, 1 − R).
+/// False when no allowed lobe carries energy.
+bool lobe_probabilities(float R, bool reflect, bool transmit, float& p_r, float& p_t) {
+    const float pr = reflect ? R : 0, pt = transmit ? 1 - R : 0;
+    if (pr == 0 && pt == 0) return false;
+    p_r = reflect && transmit ? pr : (pr > 0 ? 1.0f : 0.0f);
+    p_t = reflect && transmit ? pt : (pt > 0 ? 1.0f : 0.0f);
+    return true;
+}
+}  // namespace
+
+float DielectricLobe::pdf(const Vec3f& wo, const Vec3f& wi, bool reflect_ok,
+                          bool transmit_ok) const {
+    if (eta == 1 || specular()) return 0;
     const float cos_o = wo.z, cos_i = wi.z;
     if (cos_i == 0 || cos_o == 0) return 0;
     const bool reflect = cos_i * cos_o > 0;
@@ -50,27 +64,85 @@ float DielectricMaterial::pdf_local(const Vec3f& wo, const Vec3f& wi, float eta)
     if (length_squared(wm) == 0) return 0;
     wm = face_forward(normalize(wm), Vec3f{0, 0, 1});
     if (dot(wm, wi) * cos_i < 0 || dot(wm, wo) * cos_o < 0) return 0;
-    const float R = fresnel_dielectric(dot(wo, wm), eta), T = 1 - R;
-    if (reflect) return distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm))) * R;
+    float p_r = 0, p_t = 0;
+    if (!lobe_probabilities(fresnel_dielectric(dot(wo, wm), eta), reflect_ok, transmit_ok, p_r,
+                            p_t))
+        return 0;
+    if (reflect) return distrib.pdf(wo, wm) / (4 * std::abs(dot(wo, wm))) * p_r;
     const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
-    return distrib_.pdf(wo, wm) * std::abs(dot(wi, wm)) / denom * T;
+    return distrib.pdf(wo, wm) * std::abs(dot(wi, wm)) / denom * p_t;
+}
+
+bool DielectricLobe::sample(const Vec3f& wo, float uc, float u0, float u1, bool radiance,
+                            bool reflect_ok, bool transmit_ok, BsdfSample& out) const {
+    float p_r = 0, p_t = 0;
+    if (eta == 1 || specular()) {
+        const float R = fresnel_dielectric(wo.z, eta), T = 1 - R;
+        if (!lobe_probabilities(R, reflect_ok, transmit_ok, p_r, p_t)) return false;
+        if (uc < p_r) {
+            out.wi = {-wo.x, -wo.y, wo.z};
+            out.f = SampledSpectrum(R / std::abs(out.wi.z));
+            out.pdf = p_r;
+            out.eta = 1;
+            out.transmission = false;
+        } else {
+            Vec3f wi;
+            float etap = 1;
+            if (!refract(wo, Vec3f{0, 0, 1}, eta, etap, wi) || wi.z == 0) return false;
+            const float ft = T / std::abs(wi.z);
+            out.wi = wi;
+            out.f = SampledSpectrum(radiance ? ft / sqr(etap) : ft);
+            out.pdf = p_t;
+            out.eta = etap;
+            out.transmission = true;
+        }
+        out.specular = true;
+        return out.pdf > 0;
+    }
+
+    const Vec3f wm = distrib.sample_wm(wo, u0, u1);
+    const float R = fresnel_dielectric(dot(wo, wm), eta), T = 1 - R;
+    if (!lobe_probabilities(R, reflect_ok, transmit_ok, p_r, p_t)) return false;
+    Vec3f wi;
+    if (uc < p_r) {
+        wi = reflect(wo, wm);
+        if (wo.z * wi.z <= 0) return false;
+        out.pdf = distrib.pdf(wo, wm) / (4 * std::abs(dot(wo, wm))) * p_r;
+        out.f = SampledSpectrum(distrib.D(wm) * distrib.G(wo, wi) * R / std::abs(4 * wi.z * wo.z));
+        out.eta = 1;
+        out.transmission = false;
+    } else {
+        float etap = 1;
+        if (!refract(wo, wm, eta, etap, wi) || wo.z * wi.z >= 0 || wi.z == 0) return false;
+        const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
+        out.pdf = distrib.pdf(wo, wm) * std::abs(dot(wi, wm)) / denom * p_t;
+        const float ft = T * distrib.D(wm) * distrib.G(wo, wi) *
+                         std::abs(dot(wi, wm) * dot(wo, wm) / (wi.z * wo.z * denom));
+        out.f = SampledSpectrum(radiance ? ft / sqr(etap) : ft);
+        out.eta = etap;
+        out.transmission = true;
+    }
+    if (!(out.pdf > 0)) return false;
+    out.wi = wi;
+    out.specular = false;
+    return true;
 }
 
 SampledSpectrum DielectricMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                       const SampledWavelengths& wl) const {
     const Frame fr = shading_frame(sp);
-    return f_local(fr.to_local(wo), fr.to_local(wi), eta_at(wl.lambda[0]));
+    return SampledSpectrum(lobe(eta_at(wl.lambda[0])).f(fr.to_local(wo), fr.to_local(wi), true));
 }
 
 float DielectricMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const {
     const Frame fr = shading_frame(sp);
-    return pdf_local(fr.to_local(wo), fr.to_local(wi), eta_at(550.0f));
+    return lobe(eta_at(550.0f)).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
 }
 
 float DielectricMaterial::pdf_at(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                  const SampledWavelengths& wl) const {
     const Frame fr = shading_frame(sp);
-    return pdf_local(fr.to_local(wo), fr.to_local(wi), eta_at(wl.lambda[0]));
+    return lobe(eta_at(wl.lambda[0])).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
 }
 
 bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float uc, float u0,
@@ -82,54 +154,10 @@ bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
 
-    if (eta == 1 || smooth()) {
-        const float R = fresnel_dielectric(wo.z, eta), T = 1 - R;
-        if (uc < R) {
-            const Vec3f wi{-wo.x, -wo.y, wo.z};
-            out.wi = fr.to_world(wi);
-            out.f = SampledSpectrum(R / std::abs(wi.z));
-            out.pdf = R;
-            out.eta = 1;
-            out.transmission = false;
-        } else {
-            Vec3f wi;
-            float etap = 1;
-            if (!refract(wo, Vec3f{0, 0, 1}, eta, etap, wi) || wi.z == 0) return false;
-            out.wi = normalize(fr.to_world(wi));
-            out.f = SampledSpectrum(T / std::abs(wi.z) / sqr(etap));
-            out.pdf = T;
-            out.eta = etap;
-            out.transmission = true;
-        }
-        out.specular = true;
-        return out.pdf > 0;
-    }
-
-    const Vec3f wm = distrib_.sample_wm(wo, u0, u1);
-    const float R = fresnel_dielectric(dot(wo, wm), eta), T = 1 - R;
-    Vec3f wi;
-    if (uc < R) {
-        wi = reflect(wo, wm);
-        if (wo.z * wi.z <= 0) return false;
-        out.pdf = distrib_.pdf(wo, wm) / (4 * std::abs(dot(wo, wm))) * R;
-        out.f =
-            SampledSpectrum(distrib_.D(wm) * distrib_.G(wo, wi) * R / std::abs(4 * wi.z * wo.z));
-        out.eta = 1;
-        out.transmission = false;
-    } else {
-        float etap = 1;
-        if (!refract(wo, wm, eta, etap, wi) || wo.z * wi.z >= 0 || wi.z == 0) return false;
-        const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
-        out.pdf = distrib_.pdf(wo, wm) * std::abs(dot(wi, wm)) / denom * T;
-        const float ft = T * distrib_.D(wm) * distrib_.G(wo, wi) *
-                         std::abs(dot(wi, wm) * dot(wo, wm) / (wi.z * wo.z * denom));
-        out.f = SampledSpectrum(ft / sqr(etap));
-        out.eta = etap;
-        out.transmission = true;
-    }
-    if (!(out.pdf > 0)) return false;
-    out.wi = normalize(fr.to_world(wi));
-    out.specular = false;
+    if (!lobe(eta).sample(wo, uc, u0, u1, true, true, true, out)) return false;
+    // A mirror direction is exact in the world; refracted and microfacet ones are renormalised.
+    out.wi =
+        out.specular && !out.transmission ? fr.to_world(out.wi) : normalize(fr.to_world(out.wi));
     return true;
 }
 

@@ -9,6 +9,27 @@
 
 namespace tessera {
 
+/// pbrt-v4's DielectricBxDF in a local frame (z = the interface normal, on the side of η = 1):
+/// the lobes of DielectricMaterial and of the coating of the layered materials. eta = η_below /
+/// η_above. `radiance` divides transmission by η² (camera paths; false for importance, the
+/// adjoint direction); reflect/transmit restrict which lobes sample() and pdf() may choose
+/// (pbrt's BxDFReflTransFlags): with one of them only, that lobe is chosen with probability 1.
+struct DielectricLobe {
+    float eta = 1.5f;
+    TrowbridgeReitz distrib{0, 0};
+
+    /// pbrt's flags: a delta interface when smooth (eta = 1 included); glossy otherwise.
+    bool specular() const { return distrib.effectively_smooth(); }
+    /// Rough lobes (0 when smooth or eta = 1), no cosine.
+    float f(const Vec3f& wo, const Vec3f& wi, bool radiance) const;
+    /// Solid-angle density of sample() with the same lobe restriction (0 when smooth).
+    float pdf(const Vec3f& wo, const Vec3f& wi, bool reflect, bool transmit) const;
+    /// Fresnel-weighted choice between the allowed lobes; `out` gets f, local wi, pdf, specular,
+    /// eta (crossed ratio) and transmission. False when nothing is produced.
+    bool sample(const Vec3f& wo, float uc, float u0, float u1, bool radiance, bool reflect,
+                bool transmit, BsdfSample& out) const;
+};
+
 /// The shading normal ns points to the outside: eta = η_inside / η_outside. Transmission values
 /// are divided by η² (radiance transport for camera paths, pbrt's TransportMode::Radiance).
 /// A non-constant eta spectrum is dispersive: sample() terminates the secondary wavelengths and
@@ -47,8 +68,7 @@ class DielectricMaterial final : public Material {
   private:
     float eta_at(float lambda) const;
     bool smooth() const { return distrib_.effectively_smooth(); }
-    SampledSpectrum f_local(const Vec3f& wo, const Vec3f& wi, float eta) const;
-    float pdf_local(const Vec3f& wo, const Vec3f& wi, float eta) const;
+    DielectricLobe lobe(float eta) const { return {eta, distrib_}; }
 
     SpectrumPtr eta_;
     TrowbridgeReitz distrib_;

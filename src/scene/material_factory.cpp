@@ -1,6 +1,7 @@
 // Material and texture factory for pbrt-v4 scenes. This block is the user manual.
 //
-// Common to "dielectric" and "conductor" (microfacet roughness, Trowbridge–Reitz/GGX):
+// Common to "dielectric", "conductor" and the coatings (microfacet roughness, Trowbridge–Reitz/GGX;
+// the coated materials prefix the names, e.g. "interface.roughness"):
 //   float roughness        0     isotropic roughness; used for whichever of u/v is absent
 //   float uroughness       (roughness)  roughness along the surface's first tangent
 //   float vroughness       (roughness)  roughness along the second tangent
@@ -35,8 +36,35 @@
 //                                      giving it together with eta or k is an error
 //   roughness parameters as above; smooth = mirror.
 //
-// Not supported (SceneError at the directive): "coateddiffuse" (pbrt-v4's stochastic layered
-// model, not implemented yet), "interface" (needs participating media), and every other type.
+// Layered materials (pbrt-v4's LayeredBxDF, two-sided: a dielectric coating over an opaque base,
+// evaluated by a stochastic random walk; f and pdf are unbiased estimates, deterministic per
+// direction pair). Common parameters:
+//   float   thickness  0.01  slab thickness (≥ 0), in units where the slab's extinction is 1
+//   spectrum|rgb|texture albedo  0   single-scattering albedo of the slab, clamped to [0, 1]
+//                                    (0: an absorbing slab of transmittance exp(−thickness/|cos|))
+//   float   g          0     Henyey–Greenstein asymmetry of the slab's medium, clamped to [−1, 1]
+//   integer maxdepth   10    scattering events per walk (≥ 1)
+//   integer nsamples   1     walks averaged per evaluation (≥ 1)
+//   thickness and g must be values (float textures are not supported, SceneError).
+//
+// Material "coateddiffuse" (Lambertian base under the coating):
+//   spectrum|rgb|texture reflectance  0.5  base reflectance, clamped to [0, 1]
+//   roughness, uroughness, vroughness, remaproughness: the coating, as above
+//   float|spectrum eta  1.5   coating IOR; 0 means 1; a non-constant spectrum keeps only the
+//                             path's hero wavelength (pbrt-v4)
+//
+// Material "coatedconductor" (conductor base under the coating):
+//   interface.roughness, interface.uroughness, interface.vroughness  0   the coating
+//   float|spectrum interface.eta   1.5   coating IOR (0 means 1; non-constant: hero only)
+//   spectrum|rgb|float|texture conductor.eta  metal-Cu-eta   base IOR η (relative to vacuum;
+//   spectrum|rgb|float|texture conductor.k    metal-Cu-k     the walk divides η, κ by the
+//                                                            coating's IOR, as pbrt-v4)
+//   spectrum|rgb|texture reflectance  none  instead of conductor.eta/k (as "conductor")
+//   conductor.roughness, conductor.uroughness, conductor.vroughness  0   the base
+//   bool remaproughness  true  applies to both
+//
+// Not supported (SceneError at the directive): "interface" (needs participating media), and
+// every other type.
 //
 // Texture "name" "spectrum"|"float" <class> — common parameters (pbrt-v4's uv mapping):
 //   string mapping  "uv"   only "uv" is supported
@@ -65,6 +93,7 @@
 #include "materials/conductor.h"
 #include "materials/dielectric.h"
 #include "materials/diffuse.h"
+#include "materials/layered.h"
 #include "materials/textures.h"
 
 namespace tessera {
@@ -112,11 +141,13 @@ float roughness_param(const ParamDict& p, const std::string& name, float def) {
     return r;
 }
 
-TrowbridgeReitz distribution_params(const ParamDict& p) {
-    const bool has_u = p.has("uroughness"), has_v = p.has("vroughness");
-    const float rough = (has_u && has_v) ? 0.0f : roughness_param(p, "roughness", 0.0f);
-    const float ur = has_u ? roughness_param(p, "uroughness", 0.0f) : rough;
-    const float vr = has_v ? roughness_param(p, "vroughness", 0.0f) : rough;
+/// Roughness parameters named prefix + "roughness" / "uroughness" / "vroughness".
+TrowbridgeReitz distribution_params(const ParamDict& p, const std::string& prefix = "") {
+    const std::string u = prefix + "uroughness", v = prefix + "vroughness";
+    const bool has_u = p.has(u), has_v = p.has(v);
+    const float rough = (has_u && has_v) ? 0.0f : roughness_param(p, prefix + "roughness", 0.0f);
+    const float ur = has_u ? roughness_param(p, u, 0.0f) : rough;
+    const float vr = has_v ? roughness_param(p, v, 0.0f) : rough;
     if (p.get_bool("remaproughness", true))
         return {TrowbridgeReitz::roughness_to_alpha(ur), TrowbridgeReitz::roughness_to_alpha(vr)};
     return {ur, vr};
@@ -171,21 +202,82 @@ MaterialPtr make_dielectric(const ParamDict& p) {
     return std::make_shared<DielectricMaterial>(eta, distribution_params(p), sigma);
 }
 
-MaterialPtr make_conductor(const ParamDict& p, const TextureLookup& textures) {
-    const TrowbridgeReitz distrib = distribution_params(p);
+/// The conductor from its eta/k (names prefixed) or "reflectance" parameters.
+std::shared_ptr<const ConductorMaterial> conductor_params(const ParamDict& p,
+                                                          const TextureLookup& textures,
+                                                          const std::string& prefix,
+                                                          const TrowbridgeReitz& distrib) {
+    const std::string eta_name = prefix + "eta", k_name = prefix + "k";
     if (p.has("reflectance")) {
-        if (p.has("eta") || p.has("k"))
-            p.fail(*p.find("reflectance"),
-                   "give either \"reflectance\" or \"eta\"/\"k\", not both");
+        if (p.has(eta_name) || p.has(k_name))
+            p.fail(*p.find("reflectance"), "give either \"reflectance\" or \"" + eta_name +
+                                               "\"/\"" + k_name + "\", not both");
         return ConductorMaterial::from_reflectance(
             spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo, nullptr, textures),
             distrib);
     }
-    auto eta = spectrum_texture_param(p, "eta", SpectrumType::kUnbounded,
+    auto eta = spectrum_texture_param(p, eta_name, SpectrumType::kUnbounded,
                                       named_spectrum("metal-Cu-eta"), textures);
-    auto k = spectrum_texture_param(p, "k", SpectrumType::kUnbounded, named_spectrum("metal-Cu-k"),
-                                    textures);
+    auto k = spectrum_texture_param(p, k_name, SpectrumType::kUnbounded,
+                                    named_spectrum("metal-Cu-k"), textures);
     return std::make_shared<ConductorMaterial>(eta, k, distrib);
+}
+
+MaterialPtr make_conductor(const ParamDict& p, const TextureLookup& textures) {
+    return conductor_params(p, textures, "", distribution_params(p));
+}
+
+/// A float parameter that must be a value (no texture), checked by `ok`.
+float value_param(const ParamDict& p, const std::string& name, float def, bool (*ok)(float),
+                  const char* requirement) {
+    if (p.type_of(name) == "texture")
+        p.fail(*p.find(name), "float textures are not supported here; give a value");
+    const float v = p.get_float(name, def);
+    if (!ok(v)) p.fail(*p.find(name), requirement);
+    return v;
+}
+
+/// The coating's IOR: a float or a spectrum (pbrt-v4: 0 means 1, handled by the material).
+SpectrumPtr coating_eta(const ParamDict& p, const std::string& name) {
+    const std::string t = p.type_of(name);
+    if (t == "texture") p.fail(*p.find(name), "must be a value (float or spectrum), not a texture");
+    if (t == "float") {
+        const float e = p.get_float(name, 1.5f);
+        if (!(e >= 0)) p.fail(*p.find(name), "must be ≥ 0");
+        return std::make_shared<ConstantSpectrum>(e);
+    }
+    return p.get_spectrum(name, SpectrumType::kUnbounded, std::make_shared<ConstantSpectrum>(1.5f));
+}
+
+LayerSettings layer_params(const ParamDict& p, const TextureLookup& textures) {
+    LayerSettings l;
+    l.thickness = value_param(
+        p, "thickness", 0.01f, [](float v) { return v >= 0 && std::isfinite(v); }, "must be ≥ 0");
+    l.g = value_param(
+        p, "g", 0.0f, [](float v) { return std::isfinite(v); }, "must be a finite number");
+    l.albedo = spectrum_texture_param(p, "albedo", SpectrumType::kAlbedo, nullptr, textures);
+    l.max_depth = p.get_int("maxdepth", 10);
+    if (l.max_depth < 1) p.fail(*p.find("maxdepth"), "must be ≥ 1");
+    l.nsamples = p.get_int("nsamples", 1);
+    if (l.nsamples < 1) p.fail(*p.find("nsamples"), "must be ≥ 1");
+    return l;
+}
+
+MaterialPtr make_coated_diffuse(const ParamDict& p, const TextureLookup& textures) {
+    auto r = spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo,
+                                    std::make_shared<ConstantSpectrum>(0.5f), textures);
+    const TrowbridgeReitz coat = distribution_params(p);
+    SpectrumPtr eta = coating_eta(p, "eta");
+    return std::make_shared<CoatedDiffuseMaterial>(std::move(r), coat, std::move(eta),
+                                                   layer_params(p, textures));
+}
+
+MaterialPtr make_coated_conductor(const ParamDict& p, const TextureLookup& textures) {
+    const TrowbridgeReitz coat = distribution_params(p, "interface.");
+    SpectrumPtr eta = coating_eta(p, "interface.eta");
+    auto base = conductor_params(p, textures, "conductor.", distribution_params(p, "conductor."));
+    return std::make_shared<CoatedConductorMaterial>(std::move(base), coat, std::move(eta),
+                                                     layer_params(p, textures));
 }
 
 // --- textures --------------------------------------------------------------------------------
@@ -262,7 +354,7 @@ SpectrumTexturePtr make_imagemap(const TextureEntity& tex, SpectrumType type) {
 }  // namespace
 
 std::vector<std::string> supported_material_types() {
-    return {"conductor", "dielectric", "diffuse"};
+    return {"coatedconductor", "coateddiffuse", "conductor", "dielectric", "diffuse"};
 }
 
 MaterialPtr make_material(const std::string& type, const ParamDict& params,
@@ -270,14 +362,13 @@ MaterialPtr make_material(const std::string& type, const ParamDict& params,
     if (type == "diffuse") return make_diffuse(params, textures);
     if (type == "dielectric") return make_dielectric(params);
     if (type == "conductor") return make_conductor(params, textures);
+    if (type == "coateddiffuse") return make_coated_diffuse(params, textures);
+    if (type == "coatedconductor") return make_coated_conductor(params, textures);
     if (type == "interface")
         throw SceneError(loc,
                          "Material \"interface\" is not supported (Tessera has no "
                          "participating media); supported: " +
                              join(supported_material_types()));
-    if (type == "coateddiffuse")
-        throw SceneError(loc, "Material \"coateddiffuse\" is not supported yet; supported: " +
-                                  join(supported_material_types()));
     throw SceneError(loc, "unknown or unsupported Material \"" + type +
                               "\"; supported: " + join(supported_material_types()));
 }

@@ -19,7 +19,8 @@ namespace tessera {
 using TextureLookup =
     std::function<SpectrumTexturePtr(const std::string& name, const FileLoc& where)>;
 
-/// The material `type` with parameters `params` ("diffuse", "dielectric", "conductor").
+/// The material `type` with parameters `params` ("diffuse", "dielectric", "conductor",
+/// "coateddiffuse", "coatedconductor").
 /// Throws SceneError: at `loc` for an unknown or unsupported type (listing the supported ones),
 /// at the parameter for a bad value. Marks every parameter it reads as used. Single-threaded
 /// (ParamDict lookups write use flags); the returned material is immutable and thread-safe.

@@ -283,3 +283,16 @@ Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "intege
     o.spectrum = "s8v";
     expect_within_3_sigma(over_seeds(o, 16), 1.5 / kPi, "environment map with illuminance 3");
 }
+
+TEST(Furnace, WhiteCoatedDiffuseNeverGains) {
+    // One-sided: only a gain beyond the t bound fails; the loss has its own floor below.
+    const Estimate e = over_seeds(scene("furnace-coateddiffuse.pbrt", 8), 16);
+    const double gain_bound = 1.0 + student_t_critical(e.seeds - 1, 0.0027) * e.standard_error;
+    std::cout << "white furnace (coateddiffuse, white base): mean " << e.mean << " SE "
+              << e.standard_error << ", no-gain bound " << gain_bound << "\n";
+    EXPECT_GT(e.standard_error, 0.0) << "no variance means the test measures nothing";
+    EXPECT_LT(e.mean, gain_bound) << "energy gain";
+    // The walk's truncation and the slab's absorption lose ~10 % on the ~78 % of the image the
+    // sphere covers (0.906 measured; the scene file explains the budget).
+    EXPECT_GT(e.mean, 0.87) << "more loss than truncation at maxdepth 10 and the slab explain";
+}
