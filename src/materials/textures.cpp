@@ -43,6 +43,20 @@ SampledSpectrum CheckerboardTexture::eval(const SurfacePoint& sp,
     return parity == 0 ? tex1_->eval(sp, wl) : tex2_->eval(sp, wl);
 }
 
+SampledSpectrum MixTexture::eval(const SurfacePoint& sp, const SampledWavelengths& wl) const {
+    // pbrt-v4 skips the texture whose weight is 0 (it may be expensive or undefined there).
+    const float a = amount_->eval(sp, wl)[0];
+    if (a == 0) return tex1_->eval(sp, wl);
+    if (a == 1) return tex2_->eval(sp, wl);
+    return tex1_->eval(sp, wl) * (1 - a) + tex2_->eval(sp, wl) * a;
+}
+
+SampledSpectrum BilerpTexture::eval(const SurfacePoint& sp, const SampledWavelengths& wl) const {
+    const Vec2f st = map_.map(sp.uv);
+    return v00_->eval(sp, wl) * ((1 - st.x) * (1 - st.y)) + v10_->eval(sp, wl) * (st.x * (1 - st.y)) +
+           v01_->eval(sp, wl) * ((1 - st.x) * st.y) + v11_->eval(sp, wl) * (st.x * st.y);
+}
+
 std::optional<WrapMode> parse_wrap_mode(const std::string& s) {
     if (s == "repeat") return WrapMode::kRepeat;
     if (s == "black") return WrapMode::kBlack;

@@ -31,6 +31,46 @@ class CheckerboardTexture final : public SpectrumTexture {
     SpectrumTexturePtr tex1_, tex2_;
 };
 
+/// pbrt-v4 "scale": tex · scale, per wavelength (a float texture is a grey spectrum texture, so
+/// either may be one).
+class ScaleTexture final : public SpectrumTexture {
+  public:
+    ScaleTexture(SpectrumTexturePtr tex, SpectrumTexturePtr scale)
+        : tex_(std::move(tex)), scale_(std::move(scale)) {}
+    SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override {
+        return tex_->eval(sp, wl) * scale_->eval(sp, wl);
+    }
+
+  private:
+    SpectrumTexturePtr tex_, scale_;
+};
+
+/// pbrt-v4 "mix": (1 − amount) · tex1 + amount · tex2, amount a (grey) float texture.
+class MixTexture final : public SpectrumTexture {
+  public:
+    MixTexture(SpectrumTexturePtr tex1, SpectrumTexturePtr tex2, SpectrumTexturePtr amount)
+        : tex1_(std::move(tex1)), tex2_(std::move(tex2)), amount_(std::move(amount)) {}
+    SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
+
+  private:
+    SpectrumTexturePtr tex1_, tex2_, amount_;
+};
+
+/// pbrt-v4 "bilerp": bilinear in the mapped (s, t) between v00 (0,0), v10 (1,0), v01 (0,1) and
+/// v11 (1,1); outside [0,1]² it extrapolates, as pbrt's does.
+class BilerpTexture final : public SpectrumTexture {
+  public:
+    BilerpTexture(UVMapping mapping, SpectrumTexturePtr v00, SpectrumTexturePtr v01,
+                  SpectrumTexturePtr v10, SpectrumTexturePtr v11)
+        : map_(mapping), v00_(std::move(v00)), v01_(std::move(v01)), v10_(std::move(v10)),
+          v11_(std::move(v11)) {}
+    SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
+
+  private:
+    UVMapping map_;
+    SpectrumTexturePtr v00_, v01_, v10_, v11_;
+};
+
 enum class WrapMode { kRepeat, kBlack, kClamp };
 /// "repeat" | "black" | "clamp" (pbrt-v4's names); nullopt otherwise.
 std::optional<WrapMode> parse_wrap_mode(const std::string& s);

@@ -85,6 +85,15 @@
 //                    float scale 1; bool invert false (rgb → max(0, 1 − scale·rgb))
 //                    uv (0, 0) is the image's bottom-left corner (pbrt-v4 flips t). RGB texels
 //                    become sigmoid spectra through a quantised palette: see textures.h.
+//   "scale":         tex 1 (value or texture of the same kind) × scale 1 (float value or float
+//                    texture name)
+//   "mix":           (1 − amount)·tex1 + amount·tex2; tex1 0, tex2 1; amount 0.5 (float value or
+//                    float texture name)
+//   "bilerp":        bilinear in (s, t): v00 0, v01 1, v10 0, v11 1 (values or texture names)
+// "texture" parameters name a texture of the parameter's kind: float textures for float
+// parameters (scale, amount; tex1/tex2/value of a float texture), spectrum textures otherwise —
+// pbrt-v4's two namespaces. Not supported: "directionmix", "dots", "fbm", "wrinkled", "windy",
+// "marble", "ptex" and 3D checkerboards (SceneError naming the class).
 #include "scene/material_factory.h"
 
 #include <cmath>
@@ -110,14 +119,17 @@ SpectrumTexturePtr constant_texture(SpectrumPtr s) {
     return std::make_shared<ConstantSpectrumTexture>(std::move(s));
 }
 
-/// A "texture" parameter resolved through the lookup.
+/// A "texture" parameter resolved through the lookup, in the namespace of `kind`.
 SpectrumTexturePtr lookup_texture(const ParamDict& p, const std::string& name,
-                                  const TextureLookup& textures) {
+                                  const TextureLookup& textures,
+                                  TextureKind kind = TextureKind::kSpectrum) {
     const Param& param = *p.find(name);
     const std::string tex = p.get_texture(name);
     if (!textures) p.fail(param, "texture references are not available here");
-    SpectrumTexturePtr t = textures(tex, param.loc);
-    if (!t) p.fail(param, "no spectrum texture named \"" + tex + "\"");
+    SpectrumTexturePtr t = textures(tex, param.loc, kind);
+    if (!t)
+        p.fail(param, std::string("no ") + (kind == TextureKind::kFloat ? "float" : "spectrum") +
+                          " texture named \"" + tex + "\"");
     return t;
 }
 
@@ -296,10 +308,21 @@ UVMapping mapping_params(const TextureEntity& tex) {
 SpectrumTexturePtr texture_value(const TextureEntity& tex, const std::string& name, float def,
                                  const TextureLookup& textures, SpectrumType type) {
     const ParamDict& p = tex.params;
-    if (p.type_of(name) == "texture") return lookup_texture(p, name, textures);
+    if (p.type_of(name) == "texture")
+        return lookup_texture(p, name, textures,
+                              tex.value_type == "float" ? TextureKind::kFloat : TextureKind::kSpectrum);
     if (tex.value_type == "float" || p.type_of(name) == "float")
         return constant_texture(std::make_shared<ConstantSpectrum>(p.get_float(name, def)));
     return constant_texture(p.get_spectrum(name, type, std::make_shared<ConstantSpectrum>(def)));
+}
+
+/// A float-texture parameter of a texture (pbrt's "scale", "amount"): a float value or the
+/// name of a float texture.
+SpectrumTexturePtr float_texture_value(const TextureEntity& tex, const std::string& name,
+                                       float def, const TextureLookup& textures) {
+    const ParamDict& p = tex.params;
+    if (p.type_of(name) == "texture") return lookup_texture(p, name, textures, TextureKind::kFloat);
+    return constant_texture(std::make_shared<ConstantSpectrum>(p.get_float(name, def)));
 }
 
 SpectrumTexturePtr make_imagemap(const TextureEntity& tex, SpectrumType type) {
@@ -388,9 +411,21 @@ SpectrumTexturePtr make_spectrum_texture(const TextureEntity& tex, const Texture
                                                      texture_value(tex, "tex2", 0, textures, type));
     }
     if (tex.tex_class == "imagemap") return make_imagemap(tex, type);
+    if (tex.tex_class == "scale")
+        return std::make_shared<ScaleTexture>(texture_value(tex, "tex", 1, textures, type),
+                                              float_texture_value(tex, "scale", 1, textures));
+    if (tex.tex_class == "mix")
+        return std::make_shared<MixTexture>(texture_value(tex, "tex1", 0, textures, type),
+                                            texture_value(tex, "tex2", 1, textures, type),
+                                            float_texture_value(tex, "amount", 0.5f, textures));
+    if (tex.tex_class == "bilerp")
+        return std::make_shared<BilerpTexture>(
+            mapping_params(tex), texture_value(tex, "v00", 0, textures, type),
+            texture_value(tex, "v01", 1, textures, type), texture_value(tex, "v10", 0, textures, type),
+            texture_value(tex, "v11", 1, textures, type));
     throw SceneError(tex.loc, where + ": texture class \"" + tex.tex_class +
                                   "\" is not supported (supported: \"constant\", "
-                                  "\"checkerboard\", \"imagemap\")");
+                                  "\"checkerboard\", \"imagemap\", \"scale\", \"mix\", \"bilerp\")");
 }
 
 }  // namespace tessera

@@ -13,11 +13,15 @@
 
 namespace tessera {
 
-/// Resolves a "texture" parameter's value (a texture name) to the spectrum texture it names;
-/// throws SceneError at `where` (or returns nullptr, which the factory reports there) when no
-/// spectrum texture has that name. Supplied by the scene builder.
-using TextureLookup =
-    std::function<SpectrumTexturePtr(const std::string& name, const FileLoc& where)>;
+/// pbrt-v4 keeps float and spectrum textures in separate namespaces: a parameter that takes a
+/// float texture (roughness, amount, scale, …) names one of the float textures.
+enum class TextureKind { kSpectrum, kFloat };
+
+/// Resolves a "texture" parameter's value (a texture name) to the texture of that kind it
+/// names (float textures are grey spectrum textures); throws SceneError at `where` (or returns
+/// nullptr, which the factory reports there) when there is none. Supplied by the scene builder.
+using TextureLookup = std::function<SpectrumTexturePtr(const std::string& name, const FileLoc& where,
+                                                       TextureKind kind)>;
 
 /// The material `type` with parameters `params` ("diffuse", "dielectric", "conductor",
 /// "coateddiffuse", "coatedconductor").
@@ -27,8 +31,9 @@ using TextureLookup =
 MaterialPtr make_material(const std::string& type, const ParamDict& params,
                           const TextureLookup& textures, const FileLoc& loc);
 
-/// A spectrum texture for a Texture directive of class "constant", "checkerboard" or
-/// "imagemap" (value_type "spectrum" or "float"; a float texture becomes a grey spectrum).
+/// A spectrum texture for a Texture directive of class "constant", "checkerboard", "imagemap",
+/// "scale", "mix" or "bilerp" (value_type "spectrum" or "float"; a float texture becomes a grey
+/// spectrum).
 /// `textures` resolves nested "texture tex1/tex2" references (may be empty: then they are an
 /// error); `type` says how rgb values become spectra (albedo: clamped/validated to [0, 1]).
 /// Image files are read relative to the directory of the file that holds "filename".

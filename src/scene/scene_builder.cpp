@@ -217,25 +217,29 @@ private:
                              "ColorSpace \"" + desc_.color_space + "\" is not supported (only \"srgb\")");
     }
 
-    /// Resolves a named spectrum texture (built once per name, in file order semantics).
-    SpectrumTexturePtr lookup_texture(const std::string& name, const FileLoc& where) {
-        const auto it = desc_.spectrum_textures.find(name);
-        if (it == desc_.spectrum_textures.end())
-            throw SceneError(where, "no spectrum texture named \"" + name + "\"");
-        auto cached = textures_.find(name);
-        if (cached != textures_.end()) return cached->second;
-        SpectrumTexturePtr t = make_spectrum_texture(
-            desc_.textures[size_t(it->second)],
-            [this](const std::string& n, const FileLoc& w) { return lookup_texture(n, w); });
-        textures_[name] = t;
+    /// Resolves a named texture of one kind (pbrt-v4's float and spectrum namespaces; each
+    /// built once per name).
+    SpectrumTexturePtr lookup_texture(const std::string& name, const FileLoc& where, TextureKind kind) {
+        const bool is_float = kind == TextureKind::kFloat;
+        const auto& names = is_float ? desc_.float_textures : desc_.spectrum_textures;
+        const auto it = names.find(name);
+        if (it == names.end())
+            throw SceneError(where, std::string("no ") + (is_float ? "float" : "spectrum") +
+                                        " texture named \"" + name + "\"");
+        auto& cache = is_float ? float_textures_ : textures_;
+        auto cached = cache.find(name);
+        if (cached != cache.end()) return cached->second;
+        SpectrumTexturePtr t = make_spectrum_texture(desc_.textures[size_t(it->second)], lookup());
+        cache[name] = t;
         return t;
+    }
+    TextureLookup lookup() {
+        return [this](const std::string& n, const FileLoc& w, TextureKind k) { return lookup_texture(n, w, k); };
     }
 
     // Materials: see scene/material_factory.cpp for every type and parameter.
     const Material* make_material(MaterialEntity& m) {
-        return scene_->add_material(tessera::make_material(
-            m.type, m.params,
-            [this](const std::string& n, const FileLoc& w) { return lookup_texture(n, w); }, m.loc));
+        return scene_->add_material(tessera::make_material(m.type, m.params, lookup(), m.loc));
     }
 
     const Material* material_for(const ShapeEntity& s) {
@@ -485,7 +489,7 @@ private:
     RenderSettings* settings_ = nullptr;
     const Material* default_material_ = nullptr;
     std::vector<const Material*> materials_;
-    std::map<std::string, SpectrumTexturePtr> textures_;
+    std::map<std::string, SpectrumTexturePtr> textures_, float_textures_;
 };
 
 }  // namespace

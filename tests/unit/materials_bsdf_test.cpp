@@ -556,7 +556,7 @@ TEST(MaterialsBsdf, FactoryRoughnessRemapAndErrors) {
 TEST(MaterialsBsdf, FactoryDiffuseReflectanceFromTexture) {
     const auto tex = constant_tex(0.25f);
     bool asked = false;
-    TextureLookup lookup = [&](const std::string& name, const FileLoc&) -> SpectrumTexturePtr {
+    TextureLookup lookup = [&](const std::string& name, const FileLoc&, TextureKind) -> SpectrumTexturePtr {
         asked = true;
         return name == "grey" ? tex : nullptr;
     };

@@ -115,7 +115,7 @@ TEST(MaterialsTexture, CheckerboardNestedTexturesAndFloatValues) {
     const auto inner =
         make_spectrum_texture(texture("constant", {make_param("float", "value", {0.3})}, "float"));
     EXPECT_FLOAT_EQ(value_at(*inner, 0.7f, 0.2f), 0.3f);
-    TextureLookup lookup = [&](const std::string& n, const FileLoc&) {
+    TextureLookup lookup = [&](const std::string& n, const FileLoc&, TextureKind) {
         return n == "inner" ? inner : nullptr;
     };
     const auto t = make_spectrum_texture(
@@ -125,6 +125,68 @@ TEST(MaterialsTexture, CheckerboardNestedTexturesAndFloatValues) {
         lookup);
     EXPECT_FLOAT_EQ(value_at(*t, 0.5f, 0.5f), 0.9f);
     EXPECT_FLOAT_EQ(value_at(*t, 1.5f, 0.5f), 0.3f);
+}
+
+TEST(MaterialsTexture, ScaleMixAndBilerp) {
+    // Constant inputs: scale 0.4 × 0.5; mix (1 − 0.25)·0.2 + 0.25·0.6; bilerp at (¼, ¾).
+    const auto scale = make_spectrum_texture(texture(
+        "scale", {make_param("spectrum", "tex", {360, 0.4, 830, 0.4}), make_param("float", "scale", {0.5})}));
+    EXPECT_FLOAT_EQ(value_at(*scale, 0.3f, 0.3f), 0.2f);
+    const auto mix = make_spectrum_texture(texture(
+        "mix", {make_param("float", "tex1", {0.2}), make_param("float", "tex2", {0.6}),
+                make_param("float", "amount", {0.25})},
+        "float"));
+    EXPECT_FLOAT_EQ(value_at(*mix, 0.3f, 0.3f), 0.3f);
+    const auto bilerp = make_spectrum_texture(texture(
+        "bilerp", {make_param("float", "v00", {0.1}), make_param("float", "v10", {0.2}),
+                   make_param("float", "v01", {0.3}), make_param("float", "v11", {0.4})},
+        "float"));
+    EXPECT_NEAR(value_at(*bilerp, 0.25f, 0.75f), 0.275f, 1e-6f);
+    EXPECT_NEAR(value_at(*bilerp, 0.0f, 0.0f), 0.1f, 1e-6f);
+    EXPECT_NEAR(value_at(*bilerp, 1.0f, 1.0f), 0.4f, 1e-6f);
+    // pbrt-v4's defaults: scale 1 × tex 1; mix amount ½ of 0 and 1; bilerp (0, 1, 0, 1) = t.
+    EXPECT_FLOAT_EQ(value_at(*make_spectrum_texture(texture("scale", {}, "float")), 0.5f, 0.5f), 1.0f);
+    EXPECT_FLOAT_EQ(value_at(*make_spectrum_texture(texture("mix", {}, "float")), 0.5f, 0.5f), 0.5f);
+    EXPECT_FLOAT_EQ(value_at(*make_spectrum_texture(texture("bilerp", {}, "float")), 0.2f, 0.7f), 0.7f);
+}
+
+TEST(MaterialsTexture, FloatParametersNameFloatTextures) {
+    // A spectrum "scale"/"mix" texture: tex/tex1/tex2 name spectrum textures, scale/amount float
+    // textures (pbrt-v4's separate namespaces), and the lookup is asked for the right kind.
+    const auto half = make_spectrum_texture(texture("constant", {make_param("float", "value", {0.5})}, "float"));
+    const auto spec = make_spectrum_texture(texture("constant", {make_param("spectrum", "value", {360, 0.8, 830, 0.8})}));
+    std::vector<std::pair<std::string, TextureKind>> asked;
+    TextureLookup lookup = [&](const std::string& n, const FileLoc&, TextureKind k) -> SpectrumTexturePtr {
+        asked.emplace_back(n, k);
+        if (n != "x") return nullptr;
+        return k == TextureKind::kFloat ? half : spec;
+    };
+    const auto s = make_spectrum_texture(
+        texture("scale", {make_param("texture", "tex", {}, {"x"}), make_param("texture", "scale", {}, {"x"})}),
+        lookup);
+    EXPECT_FLOAT_EQ(value_at(*s, 0.1f, 0.1f), 0.4f);
+    ASSERT_EQ(asked.size(), 2u);  // one of each kind (argument evaluation order is unspecified)
+    EXPECT_NE(asked[0].second, asked[1].second);
+    const auto m = make_spectrum_texture(
+        texture("mix", {make_param("texture", "tex2", {}, {"x"}), make_param("texture", "amount", {}, {"x"})}),
+        lookup);
+    EXPECT_FLOAT_EQ(value_at(*m, 0.1f, 0.1f), 0.4f);  // ½·0 + ½·0.8
+    // An unknown name is an error naming the kind that was looked for.
+    try {
+        make_spectrum_texture(texture("scale", {make_param("texture", "scale", {}, {"nope"})}), lookup);
+        FAIL() << "expected a SceneError";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("no float texture named \"nope\""), std::string::npos) << e.what();
+    }
+}
+
+TEST(MaterialsTexture, UnsupportedClassNamesTheClass) {
+    try {
+        make_spectrum_texture(texture("wrinkled", {}));
+        FAIL() << "expected a SceneError";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("\"wrinkled\" is not supported"), std::string::npos) << e.what();
+    }
 }
 
 // 2×2 float EXR, grey texels (exact spectra): row 0 (top) = 0.1 0.2, row 1 = 0.3 0.4.
