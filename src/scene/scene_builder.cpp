@@ -286,6 +286,11 @@ private:
         const auto em = emission(s);
         const std::string name = s.type + " @" + s.loc.to_string();
         const bool reverse = s.reverse_orientation;
+        // "alpha" (pbrt-v4's stochastic cut-outs): only the default, an opaque 1, is honoured;
+        // anything else would render a silently wrong (opaque) surface, so it is refused.
+        if (const Param* a = s.params.find("alpha");
+            a && !(a->type == "float" && s.params.get_float("alpha", 1) == 1))
+            reject_unimplemented(s, "Shape", {"alpha"}, o_);
         // Analytic shapes and bilinear patches: see scene/shape_factory.cpp for every type and
         // parameter. `power` normalises each shape (each patch) by its own area, as pbrt-v4.
         const auto add_analytic = [&](std::unique_ptr<AnalyticShape> shape) {

@@ -48,6 +48,12 @@ printf 'WorldBegin\nShape "torus"\n' > unsupported.pbrt
 "$tessera" render unsupported.pbrt 2> e4.err
 check "unsupported shape exits 2" test $? -eq 2
 check "unsupported shape names the directive" grep -q 'unsupported.pbrt:2:1: error: Shape "torus"' e4.err
+printf 'WorldBegin\nShape "sphere" "float alpha" [0.5]\n' > alpha.pbrt
+"$tessera" render alpha.pbrt --quiet 2> e8.err
+check "alpha < 1 (cut-outs, not implemented) exits 2" test $? -eq 2
+check "alpha < 1 names the parameter" grep -q 'alpha.pbrt:2:16: error: Shape "sphere": parameter "float alpha" is not implemented' e8.err
+printf 'WorldBegin\nShape "sphere" "float alpha" [1]\n' > alpha1.pbrt
+check "alpha 1 (opaque, the default) is accepted" "$tessera" render alpha1.pbrt --quiet --spp 1 --resolution 4x4 -o alpha1.exr
 "$tessera" render does-not-exist.pbrt 2> e5.err
 check "missing scene exits 2" test $? -eq 2
 "$tessera" render "$scene" --threads 0 2> e6.err
