@@ -14,6 +14,15 @@ check() {  # check NAME COMMAND...
     if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; fails=$((fails + 1)); fi
 }
 hash_of() { "$tessera" hash "$@"; }
+# Waits (up to 60 s) until render PID is registered: its signal handler is installed by then. A
+# signal sent earlier meets the SIG_IGN a non-interactive shell gives background jobs, and is lost.
+wait_registered() {
+    local until=$((SECONDS + 60))
+    until "$tessera" ctl list 2>/dev/null | grep -q "^ *$1 "; do
+        [ $SECONDS -ge $until ] && { echo "render $1 never registered"; return 1; }
+        sleep 0.1
+    done
+}
 
 # Full render, then a crop, a pixel and two sample ranges.
 "$tessera" render "$scene" "${common[@]}" --threads 2 -o full.exr || { echo "render failed"; exit 1; }
@@ -80,14 +89,16 @@ check "debug sample prints the splat" grep -q "splat to pixel (16, 16)" debug.tx
 # SIGINT during an unlimited render writes the image and exits 130.
 "$tessera" render "$scene" --resolution 32x32 --spp 0 --spectrum s8v --quiet -o interrupted.exr &
 pid=$!
-sleep 2
+wait_registered $pid
+sleep 0.5
 kill -INT $pid
 wait $pid
 check "SIGINT exits 130" test $? -eq 130
 check "SIGINT wrote the image" test -s interrupted.exr
 "$tessera" render "$scene" --resolution 32x32 --spp 0 --spectrum s8v --quiet -o terminated.exr &
 pid=$!
-sleep 2
+wait_registered $pid
+sleep 0.5
 kill -TERM $pid
 wait $pid
 check "SIGTERM exits 143" test $? -eq 143
