@@ -7,20 +7,20 @@
 namespace tessera {
 
 ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k,
-                                     TrowbridgeReitz distrib)
-    : ConductorMaterial(std::move(eta), std::move(k), nullptr, distrib) {}
+                                     SurfaceRoughness roughness)
+    : ConductorMaterial(std::move(eta), std::move(k), nullptr, std::move(roughness)) {}
 
 ConductorMaterial::ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k,
-                                     SpectrumTexturePtr reflectance, TrowbridgeReitz distrib)
+                                     SpectrumTexturePtr reflectance, SurfaceRoughness roughness)
     : eta_(std::move(eta)),
       k_(std::move(k)),
       reflectance_(std::move(reflectance)),
-      distrib_(distrib) {}
+      roughness_(std::move(roughness)) {}
 
 std::shared_ptr<ConductorMaterial> ConductorMaterial::from_reflectance(
-    SpectrumTexturePtr reflectance, TrowbridgeReitz distrib) {
+    SpectrumTexturePtr reflectance, SurfaceRoughness roughness) {
     return std::shared_ptr<ConductorMaterial>(
-        new ConductorMaterial(nullptr, nullptr, std::move(reflectance), distrib));
+        new ConductorMaterial(nullptr, nullptr, std::move(reflectance), std::move(roughness)));
 }
 
 void ConductorMaterial::ior(const SurfacePoint& sp, const SampledWavelengths& wl,
@@ -45,8 +45,9 @@ SampledSpectrum ConductorMaterial::fresnel(const SurfacePoint& sp, float cos_the
     return fresnel_conductor(std::abs(cos_theta), eta, k);
 }
 
-ConductorLobe ConductorMaterial::lobe(const SurfacePoint& sp, const SampledWavelengths& wl) const {
-    ConductorLobe l{distrib_, {}, {}};
+ConductorLobe ConductorMaterial::lobe(const SurfacePoint& sp, const SampledWavelengths& wl,
+                                      const TrowbridgeReitz& distrib) const {
+    ConductorLobe l{distrib, {}, {}};
     ior(sp, wl, l.eta, l.k);
     return l;
 }
@@ -93,15 +94,17 @@ bool ConductorLobe::sample(const Vec3f& wo, float u0, float u1, BsdfSample& out)
 
 SampledSpectrum ConductorMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                      const SampledWavelengths& wl) const {
-    if (distrib_.effectively_smooth()) return SampledSpectrum(0.0f);
+    const TrowbridgeReitz d = roughness_.at(sp);
+    if (d.effectively_smooth()) return SampledSpectrum(0.0f);
     const Frame fr = shading_frame(sp);
-    return lobe(sp, wl).f(fr.to_local(wo), fr.to_local(wi));
+    return lobe(sp, wl, d).f(fr.to_local(wo), fr.to_local(wi));
 }
 
 float ConductorMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Vec3f& wi_w) const {
-    if (distrib_.effectively_smooth()) return 0;
+    const TrowbridgeReitz d = roughness_.at(sp);
+    if (d.effectively_smooth()) return 0;
     const Frame fr = shading_frame(sp);
-    return ConductorLobe{distrib_, {}, {}}.pdf(fr.to_local(wo_w), fr.to_local(wi_w));
+    return ConductorLobe{d, {}, {}}.pdf(fr.to_local(wo_w), fr.to_local(wi_w));
 }
 
 bool ConductorMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float, float u0, float u1,

@@ -1,5 +1,6 @@
 // pbrt-v4 "conductor": metal reflection with a complex IOR η + iκ per wavelength; a perfect
-// mirror when smooth, a Trowbridge–Reitz microfacet BRDF (visible-normal sampling) when rough.
+// mirror when smooth, a Trowbridge–Reitz microfacet BRDF (visible-normal sampling) when rough
+// (decided per hit when the roughness is a texture).
 #pragma once
 
 #include "materials/material.h"
@@ -27,23 +28,24 @@ struct ConductorLobe {
 class ConductorMaterial final : public Material {
   public:
     /// Complex IOR from eta (η) and k (κ) textures (dimensionless, per wavelength).
-    ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, TrowbridgeReitz distrib);
+    ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, SurfaceRoughness roughness);
     /// pbrt-v4's "reflectance" form: η = 1 and κ = 2√r / √(1 − r), r clamped to [0, 0.9999], so
     /// that the normal-incidence reflectance equals r.
     static std::shared_ptr<ConductorMaterial> from_reflectance(SpectrumTexturePtr reflectance,
-                                                               TrowbridgeReitz distrib);
+                                                               SurfaceRoughness roughness);
 
-    /// Rough: D·F·G / (4 |cos θo| |cos θi|) for wo, wi on the same side of ns (either side);
-    /// 0 otherwise and for the smooth (delta) case.
+    /// Rough at sp: D·F·G / (4 |cos θo| |cos θi|) for wo, wi on the same side of ns (either
+    /// side); 0 otherwise and where the surface is smooth (delta).
     SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                       const SampledWavelengths& wl) const override;
-    /// Visible-normal density converted to wi: D_wo(wm) / (4 |wo·wm|); 0 when smooth.
+    /// Visible-normal density converted to wi: D_wo(wm) / (4 |wo·wm|); 0 where smooth.
     float pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const override;
-    /// Smooth: the mirror direction, f = F/|cos θ|, pdf 1, specular. Rough: reflect wo about a
-    /// visible normal drawn from (u0, u1); uc unused.
+    /// Smooth at sp: the mirror direction, f = F/|cos θ|, pdf 1, specular. Rough: reflect wo
+    /// about a visible normal drawn from (u0, u1); uc unused.
     bool sample(const SurfacePoint& sp, const Vec3f& wo, float uc, float u0, float u1,
                 SampledWavelengths& wl, BsdfSample& out) const override;
-    bool is_specular() const override { return distrib_.effectively_smooth(); }
+    /// Smooth everywhere (a textured roughness is not, even where it is 0 at some hits).
+    bool is_specular() const override { return roughness_.smooth_everywhere(); }
     /// Normal-incidence Fresnel reflectance.
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
     std::string name() const override { return "conductor"; }
@@ -54,16 +56,20 @@ class ConductorMaterial final : public Material {
     /// Per-wavelength Fresnel reflectance at |cos θ| = cos_theta for surface point sp.
     SampledSpectrum fresnel(const SurfacePoint& sp, float cos_theta,
                             const SampledWavelengths& wl) const;
-    const TrowbridgeReitz& distribution() const { return distrib_; }
-    /// The local-frame lobe at sp with η, κ evaluated at wl.
-    ConductorLobe lobe(const SurfacePoint& sp, const SampledWavelengths& wl) const;
+    const SurfaceRoughness& roughness() const { return roughness_; }
+    /// The local-frame lobe at sp (its distribution there) with η, κ evaluated at wl.
+    ConductorLobe lobe(const SurfacePoint& sp, const SampledWavelengths& wl) const {
+        return lobe(sp, wl, roughness_.at(sp));
+    }
 
   private:
     ConductorMaterial(SpectrumTexturePtr eta, SpectrumTexturePtr k, SpectrumTexturePtr reflectance,
-                      TrowbridgeReitz distrib);
+                      SurfaceRoughness roughness);
+    ConductorLobe lobe(const SurfacePoint& sp, const SampledWavelengths& wl,
+                       const TrowbridgeReitz& distrib) const;
 
     SpectrumTexturePtr eta_, k_, reflectance_;  // reflectance_ set ⇔ the "reflectance" form
-    TrowbridgeReitz distrib_;
+    SurfaceRoughness roughness_;
 };
 
 }  // namespace tessera

@@ -6,10 +6,10 @@
 
 namespace tessera {
 
-DielectricMaterial::DielectricMaterial(SpectrumPtr eta, TrowbridgeReitz distrib,
+DielectricMaterial::DielectricMaterial(SpectrumPtr eta, SurfaceRoughness roughness,
                                        SpectrumPtr absorption)
     : eta_(eta ? std::move(eta) : std::make_shared<ConstantSpectrum>(1.5f)),
-      distrib_(distrib),
+      roughness_(std::move(roughness)),
       absorption_(std::move(absorption)) {}
 
 float DielectricMaterial::eta_at(float lambda) const {
@@ -18,7 +18,7 @@ float DielectricMaterial::eta_at(float lambda) const {
 }
 
 bool DielectricMaterial::is_specular() const {
-    return smooth() || (eta_->is_constant() && eta_at(550.0f) == 1.0f);
+    return roughness_.smooth_everywhere() || (eta_->is_constant() && eta_at(550.0f) == 1.0f);
 }
 
 float DielectricLobe::f(const Vec3f& wo, const Vec3f& wi, bool radiance) const {
@@ -131,18 +131,19 @@ bool DielectricLobe::sample(const Vec3f& wo, float uc, float u0, float u1, bool 
 SampledSpectrum DielectricMaterial::f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                       const SampledWavelengths& wl) const {
     const Frame fr = shading_frame(sp);
-    return SampledSpectrum(lobe(eta_at(wl.lambda[0])).f(fr.to_local(wo), fr.to_local(wi), true));
+    return SampledSpectrum(
+        lobe(eta_at(wl.lambda[0]), sp).f(fr.to_local(wo), fr.to_local(wi), true));
 }
 
 float DielectricMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const {
     const Frame fr = shading_frame(sp);
-    return lobe(eta_at(550.0f)).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
+    return lobe(eta_at(550.0f), sp).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
 }
 
 float DielectricMaterial::pdf_at(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                                  const SampledWavelengths& wl) const {
     const Frame fr = shading_frame(sp);
-    return lobe(eta_at(wl.lambda[0])).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
+    return lobe(eta_at(wl.lambda[0]), sp).pdf(fr.to_local(wo), fr.to_local(wi), true, true);
 }
 
 bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float uc, float u0,
@@ -154,7 +155,7 @@ bool DielectricMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
 
-    if (!lobe(eta).sample(wo, uc, u0, u1, true, true, true, out)) return false;
+    if (!lobe(eta, sp).sample(wo, uc, u0, u1, true, true, true, out)) return false;
     // A mirror direction is exact in the world; refracted and microfacet ones are renormalised.
     out.wi =
         out.specular && !out.transmission ? fr.to_world(out.wi) : normalize(fr.to_world(out.wi));

@@ -1,6 +1,7 @@
 // pbrt-v4 "dielectric": a glass-like interface, smooth (Fresnel-weighted specular reflection and
-// refraction) or rough (Trowbridge–Reitz with the generalised half vector), optional dispersion
-// and Tessera's Beer–Lambert absorption for tinted glass.
+// refraction) or rough (Trowbridge–Reitz with the generalised half vector; decided per hit when
+// the roughness is a texture), optional dispersion and Tessera's Beer–Lambert absorption for
+// tinted glass.
 #pragma once
 
 #include "materials/material.h"
@@ -37,13 +38,14 @@ struct DielectricLobe {
 class DielectricMaterial final : public Material {
   public:
     /// eta: relative IOR spectrum (nullptr → 1.5). absorption: σ_a per scene unit or nullptr.
-    DielectricMaterial(SpectrumPtr eta, TrowbridgeReitz distrib, SpectrumPtr absorption = nullptr);
+    DielectricMaterial(SpectrumPtr eta, SurfaceRoughness roughness,
+                       SpectrumPtr absorption = nullptr);
 
-    /// Rough only (smooth lobes are deltas → 0): reflection D·F·G/(4|cos θo cos θi|) on the side
-    /// of wo, transmission through the generalised half vector on the other side.
+    /// Rough at sp only (smooth lobes are deltas → 0): reflection D·F·G/(4|cos θo cos θi|) on
+    /// the side of wo, transmission through the generalised half vector on the other side.
     SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                       const SampledWavelengths& wl) const override;
-    /// Solid-angle density of sample() for rough surfaces (0 when smooth). The interface gives
+    /// Solid-angle density of sample() where rough (0 where smooth). The interface gives
     /// no wavelengths, so a dispersive eta is evaluated at 550 nm here; pdf_at() is exact.
     float pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const override;
     /// pdf with eta taken at wl.lambda[0] (what sample() uses).
@@ -54,6 +56,7 @@ class DielectricMaterial final : public Material {
     /// rough. Sets eta (the IOR ratio crossed; 1 for reflection), transmission, specular.
     bool sample(const SurfacePoint& sp, const Vec3f& wo, float uc, float u0, float u1,
                 SampledWavelengths& wl, BsdfSample& out) const override;
+    /// Smooth everywhere (constant roughness), or a constant eta of 1 (a pass-through).
     bool is_specular() const override;
     /// 1: the interface itself absorbs nothing (the AOV shows clear glass as white).
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
@@ -63,15 +66,16 @@ class DielectricMaterial final : public Material {
     SampledSpectrum absorption(const SampledWavelengths& wl) const override;
 
     bool dispersive() const { return !eta_->is_constant(); }
-    const TrowbridgeReitz& distribution() const { return distrib_; }
+    const SurfaceRoughness& roughness() const { return roughness_; }
 
   private:
     float eta_at(float lambda) const;
-    bool smooth() const { return distrib_.effectively_smooth(); }
-    DielectricLobe lobe(float eta) const { return {eta, distrib_}; }
+    DielectricLobe lobe(float eta, const SurfacePoint& sp) const {
+        return {eta, roughness_.at(sp)};
+    }
 
     SpectrumPtr eta_;
-    TrowbridgeReitz distrib_;
+    SurfaceRoughness roughness_;
     SpectrumPtr absorption_;
 };
 

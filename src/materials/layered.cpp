@@ -377,8 +377,8 @@ bool constant_zero(const SpectrumTexturePtr& t) {
 
 }  // namespace
 
-LayeredMaterial::LayeredMaterial(TrowbridgeReitz interface, SpectrumPtr eta, LayerSettings layer)
-    : interface_(interface),
+LayeredMaterial::LayeredMaterial(SurfaceRoughness interface, SpectrumPtr eta, LayerSettings layer)
+    : interface_(std::move(interface)),
       eta_(eta ? std::move(eta) : std::make_shared<ConstantSpectrum>(1.5f)),
       layer_(std::move(layer)) {
     if (constant_zero(layer_.albedo)) layer_.albedo = nullptr;
@@ -394,7 +394,16 @@ namespace {
 LayeredWalk make_walk(const DielectricLobe& top, const LayerBase& base, const LayerSettings& l,
                       const SurfacePoint& sp, const SampledWavelengths& wl) {
     const SampledSpectrum a = l.albedo ? clamp01(l.albedo->eval(sp, wl)) : SampledSpectrum(0.0f);
-    return LayeredWalk(top, base, l.thickness, a, l.g, l.max_depth, l.nsamples);
+    float thickness = l.thickness, g = l.g;
+    if (l.thickness_texture) {
+        thickness = eval_float_texture(*l.thickness_texture, sp);
+        if (!(thickness > 0)) thickness = 0;
+    }
+    if (l.g_texture) {
+        g = eval_float_texture(*l.g_texture, sp);
+        g = std::isnan(g) ? 0.0f : std::clamp(g, -1.0f, 1.0f);
+    }
+    return LayeredWalk(top, base, thickness, a, g, l.max_depth, l.nsamples);
 }
 }  // namespace
 
@@ -404,7 +413,7 @@ SampledSpectrum LayeredMaterial::f(const SurfacePoint& sp, const Vec3f& wo_w, co
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return SampledSpectrum(0.0f);
     const float eta = eta_at(wl.lambda[0]);
-    return make_walk({eta, interface_}, base_at(sp, wl, eta), layer_, sp, wl)
+    return make_walk({eta, interface_.at(sp)}, base_at(sp, wl, eta), layer_, sp, wl)
         .f(wo, fr.to_local(wi_w));
 }
 
@@ -414,7 +423,7 @@ float LayeredMaterial::pdf(const SurfacePoint& sp, const Vec3f& wo_w, const Vec3
     if (wo.z == 0) return 0;
     const SampledWavelengths wl = pdf_wavelengths();
     const float eta = eta_at(wl.lambda[0]);
-    return make_walk({eta, interface_}, base_at(sp, wl, eta), layer_, sp, wl)
+    return make_walk({eta, interface_.at(sp)}, base_at(sp, wl, eta), layer_, sp, wl)
         .pdf(wo, fr.to_local(wi_w));
 }
 
@@ -426,7 +435,7 @@ bool LayeredMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float uc
     const Vec3f wo = fr.to_local(wo_w);
     if (wo.z == 0) return false;
     const float eta = eta_at(wl.lambda[0]);
-    if (!make_walk({eta, interface_}, base_at(sp, wl, eta), layer_, sp, wl)
+    if (!make_walk({eta, interface_.at(sp)}, base_at(sp, wl, eta), layer_, sp, wl)
              .sample(wo, uc, u0, u1, out))
         return false;
     out.wi = normalize(fr.to_world(out.wi));
@@ -434,9 +443,9 @@ bool LayeredMaterial::sample(const SurfacePoint& sp, const Vec3f& wo_w, float uc
 }
 
 CoatedDiffuseMaterial::CoatedDiffuseMaterial(SpectrumTexturePtr reflectance,
-                                             TrowbridgeReitz interface, SpectrumPtr eta,
+                                             SurfaceRoughness interface, SpectrumPtr eta,
                                              LayerSettings layer)
-    : LayeredMaterial(interface, std::move(eta), std::move(layer)),
+    : LayeredMaterial(std::move(interface), std::move(eta), std::move(layer)),
       reflectance_(std::move(reflectance)) {}
 
 LayerBase CoatedDiffuseMaterial::base_at(const SurfacePoint& sp, const SampledWavelengths& wl,
@@ -452,9 +461,10 @@ SampledSpectrum CoatedDiffuseMaterial::albedo(const SurfacePoint& sp,
 }
 
 CoatedConductorMaterial::CoatedConductorMaterial(std::shared_ptr<const ConductorMaterial> base,
-                                                 TrowbridgeReitz interface, SpectrumPtr eta,
+                                                 SurfaceRoughness interface, SpectrumPtr eta,
                                                  LayerSettings layer)
-    : LayeredMaterial(interface, std::move(eta), std::move(layer)), base_(std::move(base)) {}
+    : LayeredMaterial(std::move(interface), std::move(eta), std::move(layer)),
+      base_(std::move(base)) {}
 
 LayerBase CoatedConductorMaterial::base_at(const SurfacePoint& sp, const SampledWavelengths& wl,
                                            float eta_coat) const {
@@ -467,7 +477,7 @@ LayerBase CoatedConductorMaterial::base_at(const SurfacePoint& sp, const Sampled
 }
 
 bool CoatedConductorMaterial::is_specular() const {
-    return interface_.effectively_smooth() && base_->distribution().effectively_smooth() &&
+    return interface_.smooth_everywhere() && base_->roughness().smooth_everywhere() &&
            clear_slab();
 }
 

@@ -19,6 +19,9 @@ struct LayerBase;  // the opaque base layer in the walk (layered.cpp)
 struct LayerSettings {
     float thickness = 0.01f;  ///< slab thickness; extinction is σ_t = 1 per unit (pbrt-v4)
     float g = 0;  ///< Henyey–Greenstein asymmetry, [−1, 1] (evaluated at ±0.99 max)
+    /// Float textures for thickness / g, evaluated per hit (nullptr: the value above). Per-hit
+    /// values are clamped as the values are: thickness ≥ 0 (NaN → 0), g to [−1, 1] (NaN → 0).
+    SpectrumTexturePtr thickness_texture, g_texture;
     SpectrumTexturePtr albedo;  ///< single-scattering albedo of the slab, clamped to [0, 1];
                                 ///< nullptr (or constant 0): a purely absorbing slab
     int max_depth = 10;         ///< scattering events per random walk
@@ -32,7 +35,8 @@ struct LayerSettings {
 /// surface see the coating (twoSided). sample() always sets pdf_is_proportional: the integrator
 /// must ask pdf() for the MIS density. A non-constant coating eta keeps only the hero
 /// wavelength (sample() terminates the secondary ones; f() uses eta(λ0); pdf(), which gets no
-/// wavelengths, evaluates eta and the base at 550 nm).
+/// wavelengths, evaluates eta and the base at 550 nm). Textured roughness, thickness and g are
+/// evaluated at the hit; the walk's random numbers stay keyed by the directions alone.
 class LayeredMaterial : public Material {
   public:
     bool sample(const SurfacePoint& sp, const Vec3f& wo, float uc, float u0, float u1,
@@ -43,13 +47,13 @@ class LayeredMaterial : public Material {
     /// 0.1/(4π) + 0.9·estimate, so it is never 0.
     float pdf(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi) const override;
 
-    const TrowbridgeReitz& interface_distribution() const { return interface_; }
+    const SurfaceRoughness& interface_roughness() const { return interface_; }
     const LayerSettings& settings() const { return layer_; }
     bool dispersive() const { return !eta_->is_constant(); }
 
   protected:
     /// eta: coating IOR (coating / outside; nullptr → 1.5; a value 0 means 1, as pbrt-v4).
-    LayeredMaterial(TrowbridgeReitz interface, SpectrumPtr eta, LayerSettings layer);
+    LayeredMaterial(SurfaceRoughness interface, SpectrumPtr eta, LayerSettings layer);
     float eta_at(float lambda) const;
     /// True when the slab cannot scatter (no albedo, or a constant 0).
     bool clear_slab() const { return layer_.albedo == nullptr; }
@@ -58,7 +62,7 @@ class LayeredMaterial : public Material {
     virtual LayerBase base_at(const SurfacePoint& sp, const SampledWavelengths& wl,
                               float eta_coat) const = 0;
 
-    TrowbridgeReitz interface_;
+    SurfaceRoughness interface_;
     SpectrumPtr eta_;
     LayerSettings layer_;
 };
@@ -67,7 +71,7 @@ class LayeredMaterial : public Material {
 /// coating. Never specular (the base is diffuse).
 class CoatedDiffuseMaterial final : public LayeredMaterial {
   public:
-    CoatedDiffuseMaterial(SpectrumTexturePtr reflectance, TrowbridgeReitz interface,
+    CoatedDiffuseMaterial(SpectrumTexturePtr reflectance, SurfaceRoughness interface,
                           SpectrumPtr eta, LayerSettings layer);
     /// The base reflectance R (clamped), what the coating lets show through at normal view.
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
@@ -85,8 +89,9 @@ class CoatedConductorMaterial final : public LayeredMaterial {
   public:
     /// base: the conductor as if uncoated (its IOR and roughness).
     CoatedConductorMaterial(std::shared_ptr<const ConductorMaterial> base,
-                            TrowbridgeReitz interface, SpectrumPtr eta, LayerSettings layer);
-    /// Only when the coating and the base are both smooth and the slab does not scatter.
+                            SurfaceRoughness interface, SpectrumPtr eta, LayerSettings layer);
+    /// Only when the coating and the base are both smooth everywhere (constant roughness) and
+    /// the slab does not scatter.
     bool is_specular() const override;
     /// The uncoated base's normal-incidence Fresnel reflectance.
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;

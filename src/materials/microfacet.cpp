@@ -45,4 +45,42 @@ Vec3f TrowbridgeReitz::sample_wm(const Vec3f& w, float u0, float u1) const {
     return normalize(Vec3f{ax_ * nh.x, ay_ * nh.y, std::max(1e-6f, nh.z)});
 }
 
+namespace {
+/// The wavelengths float textures are read at (all 550 nm; a grey texture is the same at any).
+const SampledWavelengths kFloatTextureWavelengths = [] {
+    SampledWavelengths wl;
+    wl.lambda.fill(550.0f);
+    wl.pdf.fill(1.0f);
+    return wl;
+}();
+
+bool constant_texture(const SpectrumTexturePtr& t) {
+    const auto* c = dynamic_cast<const ConstantSpectrumTexture*>(t.get());
+    return c && c->spectrum()->is_constant();
+}
+}  // namespace
+
+float eval_float_texture(const SpectrumTexture& t, const SurfacePoint& sp) {
+    return t.eval(sp, kFloatTextureWavelengths)[0];
+}
+
+SurfaceRoughness::SurfaceRoughness(SpectrumTexturePtr u, SpectrumTexturePtr v, bool remap)
+    : u_(std::move(u)), v_(std::move(v)), remap_(remap) {
+    if (constant_texture(u_) && constant_texture(v_)) {
+        constant_ = textured_at(SurfacePoint{});
+        u_ = v_ = nullptr;
+    }
+}
+
+float SurfaceRoughness::alpha(const SpectrumTexture& t, const SurfacePoint& sp) const {
+    float r = eval_float_texture(t, sp);
+    if (!(r > 0)) r = 0;
+    return remap_ ? TrowbridgeReitz::roughness_to_alpha(r) : r;
+}
+
+TrowbridgeReitz SurfaceRoughness::textured_at(const SurfacePoint& sp) const {
+    const float ax = alpha(*u_, sp);
+    return {ax, u_ == v_ ? ax : alpha(*v_, sp)};
+}
+
 }  // namespace tessera

@@ -1,15 +1,24 @@
 // The anisotropic Trowbridge–Reitz (GGX) microfacet distribution in a local shading frame (z =
-// shading normal): D, Smith masking Λ/G1/G, and visible-normal sampling (Heitz 2018).
+// shading normal): D, Smith masking Λ/G1/G, and visible-normal sampling (Heitz 2018); and a
+// material's roughness, constant or from float textures evaluated per hit (SurfaceRoughness).
 #pragma once
 
 #include "core/math.h"
+#include "materials/texture.h"
 
 namespace tessera {
 
 class TrowbridgeReitz {
   public:
-    /// alpha_x, alpha_y: roughness along the frame's s and t axes (α = √2 · RMS slope).
-    TrowbridgeReitz(float alpha_x, float alpha_y) : ax_(alpha_x), ay_(alpha_y) {}
+    /// alpha_x, alpha_y: roughness along the frame's s and t axes (α = √2 · RMS slope). As
+    /// pbrt-v4: unless both are effectively smooth, neither is below 10⁻⁴ (D would divide by a
+    /// zero α when one axis of a rough lobe is 0, e.g. a textured uroughness that is 0 there).
+    TrowbridgeReitz(float alpha_x, float alpha_y) : ax_(alpha_x), ay_(alpha_y) {
+        if (!effectively_smooth()) {
+            ax_ = std::max(ax_, 1e-4f);
+            ay_ = std::max(ay_, 1e-4f);
+        }
+    }
 
     /// pbrt-v4's roughness → α mapping used when "remaproughness" is true: α = √roughness.
     static float roughness_to_alpha(float roughness) {
@@ -41,6 +50,45 @@ class TrowbridgeReitz {
 
   private:
     float ax_, ay_;
+};
+
+/// A float texture's value at sp: Tessera's float textures are grey spectrum textures, read at
+/// 550 nm (fixed, so f(), pdf() and sample() — pdf() gets no wavelengths — see the same value).
+float eval_float_texture(const SpectrumTexture& t, const SurfacePoint& sp);
+
+/// The distribution of a material's microfacet lobe: constant (roughness given as values: built
+/// once by the factory, what at() returns unchanged), or pbrt-v4's textured roughness — a float
+/// texture per axis, evaluated at each hit and mapped to α there (√r with remaproughness, r
+/// otherwise; negative or NaN values count as 0), so "effectively smooth" is decided per hit.
+class SurfaceRoughness {
+  public:
+    /// Constant roughness (implicit: a TrowbridgeReitz is a constant SurfaceRoughness).
+    SurfaceRoughness(TrowbridgeReitz d) : constant_(d) {}  // NOLINT(google-explicit-constructor)
+    /// Textured roughness along s (u) and t (v); the same texture for both is evaluated once.
+    /// Constant textures (a ConstantSpectrumTexture of a constant spectrum) fold into a constant
+    /// distribution, bit-identical to the value form.
+    SurfaceRoughness(SpectrumTexturePtr u, SpectrumTexturePtr v, bool remap);
+
+    /// The distribution at sp.
+    TrowbridgeReitz at(const SurfacePoint& sp) const {
+        if (!u_) return constant_;
+        return textured_at(sp);
+    }
+    /// True when the roughness varies over the surface (textured, not folded).
+    bool textured() const { return u_ != nullptr; }
+    /// Smooth at every point: constant and effectively smooth (a textured roughness may be
+    /// smooth at some hits only, so it never is).
+    bool smooth_everywhere() const { return !u_ && constant_.effectively_smooth(); }
+    /// The constant distribution (meaningful when !textured()).
+    const TrowbridgeReitz& constant() const { return constant_; }
+
+  private:
+    TrowbridgeReitz textured_at(const SurfacePoint& sp) const;
+    float alpha(const SpectrumTexture& t, const SurfacePoint& sp) const;
+
+    TrowbridgeReitz constant_{0, 0};
+    SpectrumTexturePtr u_, v_;  // both set ⇔ textured
+    bool remap_ = true;
 };
 
 }  // namespace tessera

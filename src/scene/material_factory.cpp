@@ -2,14 +2,15 @@
 //
 // Common to "dielectric", "conductor" and the coatings (microfacet roughness, Trowbridge–Reitz/GGX;
 // the coated materials prefix the names, e.g. "interface.roughness"):
-//   float roughness        0     isotropic roughness; used for whichever of u/v is absent
-//   float uroughness       (roughness)  roughness along the surface's first tangent
-//   float vroughness       (roughness)  roughness along the second tangent
-//   bool  remaproughness   true  α = √roughness (pbrt-v4); false: α = roughness
+//   float|texture roughness   0     isotropic roughness; used for whichever of u/v is absent
+//   float|texture uroughness  (roughness)  roughness along the surface's first tangent (∂p/∂u)
+//   float|texture vroughness  (roughness)  roughness along the second tangent
+//   bool  remaproughness      true  α = √roughness (pbrt-v4); false: α = roughness
 //   α < 0.001 (both axes) is a perfectly smooth surface (delta lobes, no light sampling).
-//   Roughness must be a value: float textures are not supported (SceneError).
-//   The tangent frame is built from the shading normal alone (no dpdu), so the orientation of
-//   anisotropy about the normal is fixed but arbitrary.
+//   "texture" names a float texture (pbrt-v4's float namespace), evaluated at every hit and
+//   remapped there: the surface is smooth (a mirror / clear glass) where α < 0.001 and rough
+//   elsewhere; negative texture values count as 0. Light sampling stays on for a textured
+//   roughness (it is not smooth everywhere; at its smooth points f = 0). Values must be ≥ 0.
 //
 // Material "diffuse" (Lambertian):
 //   spectrum|rgb|texture reflectance  0.5   clamped to [0, 1] per wavelength
@@ -39,28 +40,33 @@
 // Layered materials (pbrt-v4's LayeredBxDF, two-sided: a dielectric coating over an opaque base,
 // evaluated by a stochastic random walk; f and pdf are unbiased estimates, deterministic per
 // direction pair). Common parameters:
-//   float   thickness  0.01  slab thickness (≥ 0), in units where the slab's extinction is 1
+//   float|texture thickness  0.01  slab thickness (≥ 0), in units where the slab's extinction
+//                                  is 1
 //   spectrum|rgb|texture albedo  0   single-scattering albedo of the slab, clamped to [0, 1]
 //                                    (0: an absorbing slab of transmittance exp(−thickness/|cos|))
-//   float   g          0     Henyey–Greenstein asymmetry of the slab's medium, clamped to [−1, 1]
+//   float|texture g          0     Henyey–Greenstein asymmetry of the slab's medium, clamped to
+//                                  [−1, 1]
 //   integer maxdepth   10    scattering events per walk (≥ 1)
 //   integer nsamples   1     walks averaged per evaluation (≥ 1)
-//   thickness and g must be values (float textures are not supported, SceneError).
+//   thickness and g may name float textures (evaluated per hit; thickness < 0 counts as 0, g is
+//   clamped to [−1, 1]).
 //
 // Material "coateddiffuse" (Lambertian base under the coating):
 //   spectrum|rgb|texture reflectance  0.5  base reflectance, clamped to [0, 1]
-//   roughness, uroughness, vroughness, remaproughness: the coating, as above
+//   roughness, uroughness, vroughness (float|texture), remaproughness: the coating, as above
 //   float|spectrum eta  1.5   coating IOR; 0 means 1; a non-constant spectrum keeps only the
 //                             path's hero wavelength (pbrt-v4)
 //
 // Material "coatedconductor" (conductor base under the coating):
 //   interface.roughness, interface.uroughness, interface.vroughness  0   the coating
+//                                                  (float|texture each, as above)
 //   float|spectrum interface.eta   1.5   coating IOR (0 means 1; non-constant: hero only)
 //   spectrum|rgb|float|texture conductor.eta  metal-Cu-eta   base IOR η (relative to vacuum;
 //   spectrum|rgb|float|texture conductor.k    metal-Cu-k     the walk divides η, κ by the
 //                                                            coating's IOR, as pbrt-v4)
 //   spectrum|rgb|texture reflectance  none  instead of conductor.eta/k (as "conductor")
 //   conductor.roughness, conductor.uroughness, conductor.vroughness  0   the base
+//                                                  (float|texture each)
 //   bool remaproughness  true  applies to both
 //
 // Not supported (SceneError at the directive): "interface" (needs participating media), and
@@ -126,7 +132,17 @@ SpectrumTexturePtr lookup_texture(const ParamDict& p, const std::string& name,
     const Param& param = *p.find(name);
     const std::string tex = p.get_texture(name);
     if (!textures) p.fail(param, "texture references are not available here");
-    SpectrumTexturePtr t = textures(tex, param.loc, kind);
+    SpectrumTexturePtr t;
+    try {
+        t = textures(tex, param.loc, kind);
+    } catch (const SceneError& e) {
+        // The lookup's own "no such texture" error (at the parameter): name the parameter too.
+        // Errors from building the texture carry the texture's locations and pass unchanged.
+        const FileLoc& l = e.loc();
+        if (l.file != param.loc.file || l.line != param.loc.line || l.column != param.loc.column)
+            throw;
+        p.fail(param, e.message());
+    }
     if (!t)
         p.fail(param, std::string("no ") + (kind == TextureKind::kFloat ? "float" : "spectrum") +
                           " texture named \"" + tex + "\"");
@@ -145,24 +161,54 @@ SpectrumTexturePtr spectrum_texture_param(const ParamDict& p, const std::string&
     return s ? constant_texture(std::move(s)) : nullptr;
 }
 
-float roughness_param(const ParamDict& p, const std::string& name, float def) {
+/// A float parameter that may name a float texture (pbrt-v4's FloatTexture parameters).
+struct FloatOrTexture {
+    float value = 0;
+    SpectrumTexturePtr texture;  ///< set ⇔ "texture": the float texture it names
+
+    SpectrumTexturePtr as_texture() const {
+        return texture ? texture : constant_texture(std::make_shared<ConstantSpectrum>(value));
+    }
+};
+
+/// The float texture `name` names, or its value (def when absent) checked by `ok`.
+FloatOrTexture float_or_texture(const ParamDict& p, const std::string& name, float def,
+                                bool (*ok)(float), const char* requirement,
+                                const TextureLookup& textures) {
     if (p.type_of(name) == "texture")
-        p.fail(*p.find(name), "float textures are not supported for roughness; give a value");
-    const float r = p.get_float(name, def);
-    if (!(r >= 0)) p.fail(*p.find(name), "roughness must be ≥ 0");
-    return r;
+        return {0, lookup_texture(p, name, textures, TextureKind::kFloat)};
+    const float v = p.get_float(name, def);
+    if (!ok(v)) p.fail(*p.find(name), requirement);
+    return {v, nullptr};
 }
 
-/// Roughness parameters named prefix + "roughness" / "uroughness" / "vroughness".
-TrowbridgeReitz distribution_params(const ParamDict& p, const std::string& prefix = "") {
+FloatOrTexture roughness_param(const ParamDict& p, const std::string& name,
+                               const TextureLookup& textures) {
+    return float_or_texture(
+        p, name, 0.0f, [](float r) { return r >= 0; }, "roughness must be ≥ 0", textures);
+}
+
+/// Roughness parameters named prefix + "roughness" / "uroughness" / "vroughness": a constant
+/// distribution when all are values (α computed here, once), else per-hit textures.
+SurfaceRoughness distribution_params(const ParamDict& p, const TextureLookup& textures,
+                                     const std::string& prefix = "") {
     const std::string u = prefix + "uroughness", v = prefix + "vroughness";
     const bool has_u = p.has(u), has_v = p.has(v);
-    const float rough = (has_u && has_v) ? 0.0f : roughness_param(p, prefix + "roughness", 0.0f);
-    const float ur = has_u ? roughness_param(p, u, 0.0f) : rough;
-    const float vr = has_v ? roughness_param(p, v, 0.0f) : rough;
-    if (p.get_bool("remaproughness", true))
-        return {TrowbridgeReitz::roughness_to_alpha(ur), TrowbridgeReitz::roughness_to_alpha(vr)};
-    return {ur, vr};
+    const FloatOrTexture rough =
+        (has_u && has_v) ? FloatOrTexture{} : roughness_param(p, prefix + "roughness", textures);
+    const FloatOrTexture ur = has_u ? roughness_param(p, u, textures) : rough;
+    const FloatOrTexture vr = has_v ? roughness_param(p, v, textures) : rough;
+    const bool remap = p.get_bool("remaproughness", true);
+    if (ur.texture || vr.texture) {
+        // One texture for both axes (isotropic "roughness") stays one, evaluated once per hit.
+        SpectrumTexturePtr ut = ur.as_texture();
+        SpectrumTexturePtr vt = vr.texture == ur.texture ? ut : vr.as_texture();
+        return SurfaceRoughness(std::move(ut), std::move(vt), remap);
+    }
+    if (remap)
+        return TrowbridgeReitz{TrowbridgeReitz::roughness_to_alpha(ur.value),
+                               TrowbridgeReitz::roughness_to_alpha(vr.value)};
+    return TrowbridgeReitz{ur.value, vr.value};
 }
 
 /// σ(λ) = −ln(c(λ)) / d: the absorption that leaves transmittance c after distance d.
@@ -186,7 +232,7 @@ MaterialPtr make_diffuse(const ParamDict& p, const TextureLookup& textures) {
                                std::make_shared<ConstantSpectrum>(0.5f), textures));
 }
 
-MaterialPtr make_dielectric(const ParamDict& p) {
+MaterialPtr make_dielectric(const ParamDict& p, const TextureLookup& textures) {
     SpectrumPtr eta;
     const std::string et = p.type_of("eta");
     if (et == "float") {
@@ -211,14 +257,14 @@ MaterialPtr make_dielectric(const ParamDict& p) {
     if (p.has("transmittancedistance") && !tc)
         p.fail(*p.find("transmittancedistance"), "needs \"transmittancecolor\"");
     if (tc) sigma = std::make_shared<TransmittanceAbsorption>(tc, td);
-    return std::make_shared<DielectricMaterial>(eta, distribution_params(p), sigma);
+    return std::make_shared<DielectricMaterial>(eta, distribution_params(p, textures), sigma);
 }
 
 /// The conductor from its eta/k (names prefixed) or "reflectance" parameters.
 std::shared_ptr<const ConductorMaterial> conductor_params(const ParamDict& p,
                                                           const TextureLookup& textures,
                                                           const std::string& prefix,
-                                                          const TrowbridgeReitz& distrib) {
+                                                          const SurfaceRoughness& distrib) {
     const std::string eta_name = prefix + "eta", k_name = prefix + "k";
     if (p.has("reflectance")) {
         if (p.has(eta_name) || p.has(k_name))
@@ -236,17 +282,7 @@ std::shared_ptr<const ConductorMaterial> conductor_params(const ParamDict& p,
 }
 
 MaterialPtr make_conductor(const ParamDict& p, const TextureLookup& textures) {
-    return conductor_params(p, textures, "", distribution_params(p));
-}
-
-/// A float parameter that must be a value (no texture), checked by `ok`.
-float value_param(const ParamDict& p, const std::string& name, float def, bool (*ok)(float),
-                  const char* requirement) {
-    if (p.type_of(name) == "texture")
-        p.fail(*p.find(name), "float textures are not supported here; give a value");
-    const float v = p.get_float(name, def);
-    if (!ok(v)) p.fail(*p.find(name), requirement);
-    return v;
+    return conductor_params(p, textures, "", distribution_params(p, textures));
 }
 
 /// The coating's IOR: a float or a spectrum (pbrt-v4: 0 means 1, handled by the material).
@@ -263,10 +299,16 @@ SpectrumPtr coating_eta(const ParamDict& p, const std::string& name) {
 
 LayerSettings layer_params(const ParamDict& p, const TextureLookup& textures) {
     LayerSettings l;
-    l.thickness = value_param(
-        p, "thickness", 0.01f, [](float v) { return v >= 0 && std::isfinite(v); }, "must be ≥ 0");
-    l.g = value_param(
-        p, "g", 0.0f, [](float v) { return std::isfinite(v); }, "must be a finite number");
+    const FloatOrTexture thickness = float_or_texture(
+        p, "thickness", 0.01f, [](float v) { return v >= 0 && std::isfinite(v); }, "must be ≥ 0",
+        textures);
+    const FloatOrTexture g = float_or_texture(
+        p, "g", 0.0f, [](float v) { return std::isfinite(v); }, "must be a finite number",
+        textures);
+    l.thickness = thickness.value;
+    l.thickness_texture = thickness.texture;
+    l.g = g.value;
+    l.g_texture = g.texture;
     l.albedo = spectrum_texture_param(p, "albedo", SpectrumType::kAlbedo, nullptr, textures);
     l.max_depth = p.get_int("maxdepth", 10);
     if (l.max_depth < 1) p.fail(*p.find("maxdepth"), "must be ≥ 1");
@@ -278,18 +320,19 @@ LayerSettings layer_params(const ParamDict& p, const TextureLookup& textures) {
 MaterialPtr make_coated_diffuse(const ParamDict& p, const TextureLookup& textures) {
     auto r = spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo,
                                     std::make_shared<ConstantSpectrum>(0.5f), textures);
-    const TrowbridgeReitz coat = distribution_params(p);
+    SurfaceRoughness coat = distribution_params(p, textures);
     SpectrumPtr eta = coating_eta(p, "eta");
-    return std::make_shared<CoatedDiffuseMaterial>(std::move(r), coat, std::move(eta),
+    return std::make_shared<CoatedDiffuseMaterial>(std::move(r), std::move(coat), std::move(eta),
                                                    layer_params(p, textures));
 }
 
 MaterialPtr make_coated_conductor(const ParamDict& p, const TextureLookup& textures) {
-    const TrowbridgeReitz coat = distribution_params(p, "interface.");
+    SurfaceRoughness coat = distribution_params(p, textures, "interface.");
     SpectrumPtr eta = coating_eta(p, "interface.eta");
-    auto base = conductor_params(p, textures, "conductor.", distribution_params(p, "conductor."));
-    return std::make_shared<CoatedConductorMaterial>(std::move(base), coat, std::move(eta),
-                                                     layer_params(p, textures));
+    auto base = conductor_params(p, textures, "conductor.",
+                                 distribution_params(p, textures, "conductor."));
+    return std::make_shared<CoatedConductorMaterial>(std::move(base), std::move(coat),
+                                                     std::move(eta), layer_params(p, textures));
 }
 
 // --- textures --------------------------------------------------------------------------------
@@ -383,7 +426,7 @@ std::vector<std::string> supported_material_types() {
 MaterialPtr make_material(const std::string& type, const ParamDict& params,
                           const TextureLookup& textures, const FileLoc& loc) {
     if (type == "diffuse") return make_diffuse(params, textures);
-    if (type == "dielectric") return make_dielectric(params);
+    if (type == "dielectric") return make_dielectric(params, textures);
     if (type == "conductor") return make_conductor(params, textures);
     if (type == "coateddiffuse") return make_coated_diffuse(params, textures);
     if (type == "coatedconductor") return make_coated_conductor(params, textures);

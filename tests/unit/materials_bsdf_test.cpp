@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "materials/conductor.h"
@@ -15,6 +17,7 @@
 #include "materials/diffuse.h"
 #include "materials/fresnel.h"
 #include "materials/microfacet.h"
+#include "materials/textures.h"
 #include "scene/material_factory.h"
 
 namespace tessera {
@@ -523,7 +526,7 @@ TEST(MaterialsBsdf, FactoryRoughnessRemapAndErrors) {
         b.bools = {remap};
         ps.push_back(b);
         const auto m = make_material("conductor", ParamDict(ps), {}, FileLoc{});
-        return dynamic_cast<const ConductorMaterial&>(*m).distribution().alpha_x();
+        return dynamic_cast<const ConductorMaterial&>(*m).roughness().constant().alpha_x();
     };
     EXPECT_NEAR(rough(true), 0.2f, 1e-6f);
     EXPECT_NEAR(rough(false), 0.04f, 1e-6f);
@@ -531,7 +534,7 @@ TEST(MaterialsBsdf, FactoryRoughnessRemapAndErrors) {
                                      ParamDict({make_param("float", "uroughness", {0.09}),
                                                 make_param("float", "roughness", {0.25})}),
                                      {}, FileLoc{});
-    const auto& d = dynamic_cast<const DielectricMaterial&>(*aniso).distribution();
+    const auto& d = dynamic_cast<const DielectricMaterial&>(*aniso).roughness().constant();
     EXPECT_NEAR(d.alpha_x(), 0.3f, 1e-6f);
     EXPECT_NEAR(d.alpha_y(), 0.5f, 1e-6f);
     EXPECT_FALSE(aniso->is_specular());
@@ -570,6 +573,210 @@ TEST(MaterialsBsdf, FactoryDiffuseReflectanceFromTexture) {
         0.5f);
     Param q = make_param("texture", "reflectance", {}, {"missing"});
     EXPECT_THROW(make_material("diffuse", ParamDict({q}), lookup, FileLoc{}), SceneError);
+}
+
+// --- textured roughness (pbrt-v4's float-texture roughness, decided per hit) ---------------
+
+/// A point of the plane z = 0 at (u, v).
+SurfacePoint point_at(float u, float v) {
+    SurfacePoint sp = flat_point();
+    sp.uv = {u, v};
+    return sp;
+}
+
+/// Roughness 0 where ⌊u⌋ + ⌊v⌋ is even (uv (0.5, 0.5)), `rough` where odd (uv (1.5, 0.5)).
+SpectrumTexturePtr checks(float rough) {
+    return std::make_shared<CheckerboardTexture>(UVMapping{}, constant_tex(0.0f),
+                                                 constant_tex(rough));
+}
+const SurfacePoint kSmoothCheck = point_at(0.5f, 0.5f), kRoughCheck = point_at(1.5f, 0.5f);
+
+/// Bit-identical floats (NaN-free inputs): the textured and the value material do the same
+/// arithmetic on the same α.
+void expect_bits_equal(float a, float b, const std::string& what) {
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << what << ": " << a << " vs " << b;
+}
+
+/// At the rough check `textured` is `reference` exactly (f, pdf and sample() for the same
+/// numbers); at the smooth check it is a delta: sample() specular as `smooth` samples it,
+/// f = pdf = 0 for every pair of directions.
+void expect_per_hit_roughness(const Material& textured, const Material& reference,
+                              const Material& smooth, uint32_t seed) {
+    EXPECT_FALSE(textured.is_specular()) << "not specular everywhere: NEE must stay on";
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+    std::uniform_real_distribution<double> ut(0.05, kPiD - 0.05), up(0, 2 * kPiD);
+    int rough_nonzero = 0;
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = spherical(ut(rng), up(rng)), wi = spherical(ut(rng), up(rng));
+        const SampledWavelengths wl = SampledWavelengths::sample_uniform(u01(rng));
+        const SampledSpectrum ft = textured.f(kRoughCheck, wo, wi, wl),
+                              fr = reference.f(kRoughCheck, wo, wi, wl);
+        for (int c = 0; c < kSpectrumSamples; ++c) expect_bits_equal(ft[c], fr[c], "rough f");
+        const float pt = textured.pdf(kRoughCheck, wo, wi), pr = reference.pdf(kRoughCheck, wo, wi);
+        expect_bits_equal(pt, pr, "rough pdf");
+        rough_nonzero += pr > 0;
+        EXPECT_TRUE(textured.f(kSmoothCheck, wo, wi, wl).is_black()) << "smooth f";
+        EXPECT_EQ(textured.pdf(kSmoothCheck, wo, wi), 0.0f) << "smooth pdf";
+
+        const float uc = u01(rng), u0 = u01(rng), u1 = u01(rng);
+        SampledWavelengths w1 = wl, w2 = wl;
+        BsdfSample st, sr;
+        const bool okt = textured.sample(kRoughCheck, wo, uc, u0, u1, w1, st);
+        ASSERT_EQ(okt, reference.sample(kRoughCheck, wo, uc, u0, u1, w2, sr));
+        if (okt) {
+            EXPECT_FALSE(st.specular);
+            EXPECT_EQ(std::memcmp(&st.wi, &sr.wi, sizeof st.wi), 0);
+            expect_bits_equal(st.pdf, sr.pdf, "rough sample pdf");
+            expect_bits_equal(st.f[0], sr.f[0], "rough sample f");
+        }
+        SampledWavelengths w3 = wl, w4 = wl;
+        const bool oks = textured.sample(kSmoothCheck, wo, uc, u0, u1, w3, st);
+        ASSERT_EQ(oks, smooth.sample(kSmoothCheck, wo, uc, u0, u1, w4, sr));
+        if (oks) {
+            EXPECT_TRUE(st.specular) << "smooth check samples the delta lobe";
+            EXPECT_EQ(std::memcmp(&st.wi, &sr.wi, sizeof st.wi), 0);
+            expect_bits_equal(st.pdf, sr.pdf, "smooth sample pdf");
+            for (int c = 0; c < kSpectrumSamples; ++c)
+                expect_bits_equal(st.f[c], sr.f[c], "smooth sample f");
+        }
+    }
+    EXPECT_GT(rough_nonzero, 30) << "the comparison must see rough lobes";
+}
+
+TEST(MaterialsBsdf, TexturedRoughnessConductorCheckerboard) {
+    const auto eta = constant_tex(0.2f), k = constant_tex(3.0f);
+    const float a = TrowbridgeReitz::roughness_to_alpha(0.3f);  // α = √0.3
+    const ConductorMaterial textured(eta, k, SurfaceRoughness(checks(0.3f), checks(0.3f), true));
+    const ConductorMaterial rough(eta, k, TrowbridgeReitz(a, a)),
+        mirror(eta, k, TrowbridgeReitz(0, 0));
+    ASSERT_TRUE(textured.roughness().textured());
+    expect_per_hit_roughness(textured, rough, mirror, 61);
+    // At the smooth check the sample is the mirror with weight F: f·cos/pdf = F(cos θ).
+    SampledWavelengths wl = SampledWavelengths::sample_uniform(0.4f);
+    BsdfSample bs;
+    const Vec3f wo = spherical(0.6, 1.1);
+    ASSERT_TRUE(textured.sample(kSmoothCheck, wo, 0.5f, 0.3f, 0.7f, wl, bs));
+    EXPECT_TRUE(bs.specular);
+    EXPECT_NEAR(bs.wi.x, -wo.x, 1e-6f);
+    EXPECT_NEAR(bs.wi.z, wo.z, 1e-6f);
+    EXPECT_NEAR(bs.f[0] * bs.wi.z / bs.pdf, mirror.fresnel(kSmoothCheck, wo.z, wl)[0], 1e-6f);
+
+    // remaproughness false: the texture value is α itself.
+    const ConductorMaterial unmapped(eta, k, SurfaceRoughness(checks(0.3f), checks(0.3f), false));
+    expect_per_hit_roughness(unmapped, ConductorMaterial(eta, k, TrowbridgeReitz(0.3f, 0.3f)),
+                             mirror, 62);
+    // Anisotropic: a texture along u, a constant along v (both smooth only where both are).
+    const ConductorMaterial aniso(eta, k,
+                                  SurfaceRoughness(checks(0.3f), constant_tex(0.5f), false));
+    const auto d = aniso.roughness().at(kRoughCheck), d0 = aniso.roughness().at(kSmoothCheck);
+    // Where u is 0 the lobe is still rough along v; αx is kept ≥ 10⁻⁴ (pbrt-v4) so D stays finite.
+    EXPECT_EQ(std::tuple(d.alpha_x(), d.alpha_y(), d0.alpha_x(), d0.alpha_y()),
+              std::tuple(0.3f, 0.5f, 1e-4f, 0.5f));
+    const float p_mirror = aniso.pdf(kSmoothCheck, wo, spherical(0.6, 1.1 + kPiD));
+    EXPECT_TRUE(std::isfinite(p_mirror) && p_mirror > 0) << p_mirror;
+}
+
+TEST(MaterialsBsdf, TexturedRoughnessConstantTextureFolds) {
+    // A constant float texture is no texture: the distribution is built once, bit-identical to
+    // the value form, and a constant 0 is specular everywhere again.
+    const SurfaceRoughness r(constant_tex(0.3f), constant_tex(0.3f), true);
+    EXPECT_FALSE(r.textured());
+    const float a = TrowbridgeReitz::roughness_to_alpha(0.3f);
+    expect_bits_equal(r.constant().alpha_x(), a, "folded α");
+    const ConductorMaterial zero(constant_tex(0.2f), constant_tex(3.0f),
+                                 SurfaceRoughness(constant_tex(0), constant_tex(0), true));
+    EXPECT_TRUE(zero.is_specular());
+    // Negative texture values count as 0 (smooth), as pbrt-v4's √max(0, r).
+    const SurfaceRoughness neg(checks(-0.5f), checks(-0.5f), false);
+    EXPECT_TRUE(neg.at(kRoughCheck).effectively_smooth());
+}
+
+TEST(MaterialsBsdf, TexturedRoughnessDielectricCheckerboard) {
+    const auto eta = std::make_shared<ConstantSpectrum>(1.5f);
+    const float a = TrowbridgeReitz::roughness_to_alpha(0.3f);
+    const DielectricMaterial textured(eta, SurfaceRoughness(checks(0.3f), checks(0.3f), true));
+    const DielectricMaterial rough(eta, TrowbridgeReitz(a, a)), glass(eta, TrowbridgeReitz(0, 0));
+    expect_per_hit_roughness(textured, rough, glass, 63);
+    const DielectricMaterial unmapped(eta, SurfaceRoughness(checks(0.3f), checks(0.3f), false));
+    expect_per_hit_roughness(unmapped, DielectricMaterial(eta, TrowbridgeReitz(0.3f, 0.3f)), glass,
+                             64);
+    // pdf_at (what MIS uses with wavelengths) is per hit too.
+    const SampledWavelengths wl = SampledWavelengths::sample_uniform(0.2f);
+    const Vec3f wo = spherical(0.5, 0.2), wi = spherical(2.5, 3.0);
+    EXPECT_EQ(textured.pdf_at(kSmoothCheck, wo, wi, wl), 0.0f);
+    expect_bits_equal(textured.pdf_at(kRoughCheck, wo, wi, wl),
+                      rough.pdf_at(kRoughCheck, wo, wi, wl), "pdf_at");
+}
+
+TEST(MaterialsBsdf, FactoryTexturedRoughness) {
+    // A float texture "bumps" and a spectrum texture "paint" (pbrt-v4's separate namespaces;
+    // "bumps" also exists as a spectrum texture and "paint" not as a float one).
+    std::vector<TextureKind> asked;
+    TextureLookup lookup = [&](const std::string& n, const FileLoc&,
+                               TextureKind kind) -> SpectrumTexturePtr {
+        asked.push_back(kind);
+        if (kind == TextureKind::kFloat) return n == "bumps" ? checks(0.3f) : nullptr;
+        return n == "paint" || n == "bumps" ? constant_tex(0.9f) : nullptr;
+    };
+    Param remap_off;
+    remap_off.type = remap_off.declared_type = "bool";
+    remap_off.name = "remaproughness";
+    remap_off.bools = {false};
+    for (bool remap : {true, false}) {
+        std::vector<Param> ps{make_param("texture", "roughness", {}, {"bumps"})};
+        if (!remap) ps.push_back(remap_off);
+        asked.clear();
+        const auto m = make_material("conductor", ParamDict(ps), lookup, FileLoc{});
+        EXPECT_EQ(asked, std::vector<TextureKind>{TextureKind::kFloat});
+        const auto& c = dynamic_cast<const ConductorMaterial&>(*m);
+        EXPECT_FALSE(c.is_specular());
+        const float a = remap ? TrowbridgeReitz::roughness_to_alpha(0.3f) : 0.3f;
+        const auto d = c.roughness().at(kRoughCheck);
+        EXPECT_EQ(std::tuple(d.alpha_x(), d.alpha_y()), std::tuple(a, a)) << remap;
+        EXPECT_TRUE(c.roughness().at(kSmoothCheck).effectively_smooth());
+    }
+    // uroughness a texture, vroughness a value; the dielectric too.
+    const auto diel = make_material("dielectric",
+                                    ParamDict({make_param("texture", "uroughness", {}, {"bumps"}),
+                                               make_param("float", "vroughness", {0.16})}),
+                                    lookup, FileLoc{});
+    const auto d = dynamic_cast<const DielectricMaterial&>(*diel).roughness().at(kRoughCheck);
+    EXPECT_NEAR(d.alpha_x(), std::sqrt(0.3f), 1e-7f);
+    EXPECT_NEAR(d.alpha_y(), 0.4f, 1e-7f);
+    EXPECT_FALSE(diel->is_specular());
+
+    // Errors name the parameter: a missing float texture, a spectrum texture's name (another
+    // namespace), and the lookup's own error (the scene builder throws at the parameter).
+    auto error_of = [&](const std::string& name, const std::string& tex, const TextureLookup& lk) {
+        try {
+            make_material("conductor",
+                          ParamDict({make_param("texture", name, {}, {tex})}, "Material"), lk,
+                          FileLoc{});
+        } catch (const SceneError& e) {
+            return e.message();
+        }
+        return std::string("(no error)");
+    };
+    for (const char* tex : {"missing", "paint"}) {
+        const std::string e = error_of("roughness", tex, lookup);
+        EXPECT_NE(e.find("\"texture roughness\""), std::string::npos) << e;
+        EXPECT_NE(e.find("no float texture named \"" + std::string(tex) + "\""), std::string::npos)
+            << e;
+    }
+    const TextureLookup throwing = [](const std::string& n, const FileLoc& where,
+                                      TextureKind) -> SpectrumTexturePtr {
+        throw SceneError(where, "no float texture named \"" + n + "\"");
+    };
+    const std::string e = error_of("vroughness", "nope", throwing);
+    EXPECT_NE(e.find("\"texture vroughness\": no float texture named \"nope\""), std::string::npos)
+        << e;
+    // Errors inside the named texture (other locations) pass through unchanged.
+    const TextureLookup broken = [](const std::string&, const FileLoc&,
+                                    TextureKind) -> SpectrumTexturePtr {
+        throw SceneError(FileLoc{"tex.pbrt", 1, 1}, "bad texture");
+    };
+    EXPECT_EQ(error_of("roughness", "t", broken), "bad texture");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Unit tests of the layered materials (coateddiffuse, coatedconductor): limits with a closed form
 // (an invisible coating, a black base, an index-matched coat over a metal), energy bounds and
-// consistency of f with sample, reciprocity in expectation, determinism, and the factory.
+// consistency of f with sample, reciprocity in expectation, determinism, textured roughness /
+// thickness / g (per hit), and the factory.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "materials/layered.h"
 #include "scene/material_factory.h"
 #include "scene/parser.h"
+#include "scene/scene_builder.h"
 
 namespace tessera {
 namespace {
@@ -338,7 +340,7 @@ TEST(MaterialsLayered, FactoryParametersAndErrors) {
         "\"float g\" [0.2] \"integer maxdepth\" [5] \"integer nsamples\" [2] "
         "\"bool remaproughness\" false");
     const auto& c = dynamic_cast<const CoatedDiffuseMaterial&>(*cd);
-    EXPECT_NEAR(c.interface_distribution().alpha_x(), 0.04f, 1e-7f);
+    EXPECT_NEAR(c.interface_roughness().constant().alpha_x(), 0.04f, 1e-7f);
     const LayerSettings& l = c.settings();  // the values are exact in float
     EXPECT_EQ(std::tuple(l.thickness, l.g, l.max_depth, l.nsamples), std::tuple(0.05f, 0.2f, 5, 2));
     EXPECT_TRUE(l.albedo && !c.is_specular() && !c.dispersive());
@@ -352,8 +354,9 @@ TEST(MaterialsLayered, FactoryParametersAndErrors) {
     const auto cc = material("Material \"coatedconductor\" " + coat + metal);
     const auto& k = dynamic_cast<const CoatedConductorMaterial&>(*cc);
     // Coat α = √0.04, base (αx, αy) = (√0.09, √0.16): the prefixes select the layer.
-    const float alphas[] = {k.interface_distribution().alpha_x(), k.base().distribution().alpha_x(),
-                            k.base().distribution().alpha_y()};
+    const float alphas[] = {k.interface_roughness().constant().alpha_x(),
+                            k.base().roughness().constant().alpha_x(),
+                            k.base().roughness().constant().alpha_y()};
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(alphas[i], 0.2f + 0.1f * i, 1e-6f);
     EXPECT_FALSE(k.is_specular());
     const auto refl = material(
@@ -394,6 +397,175 @@ TEST(MaterialsLayered, FactoryParametersAndErrors) {
     EXPECT_NE(material_error("Material \"coatedconductor\" \"float interface.roughness\" [-2]")
                   .find("interface.roughness"),
               std::string::npos);
+}
+
+// --- float textures: roughness, thickness and g per hit --------------------------------------
+
+/// The last material of a scene fragment (Texture and Material directives), its "texture"
+/// parameters resolved by name in the float or the spectrum namespace (pbrt-v4's two).
+MaterialPtr textured_material(const std::string& fragment) {
+    SceneDesc d =
+        parse_scene_string("WorldBegin\n" + fragment + "\n", "t.pbrt", {[](const std::string&) {}});
+    TextureLookup lookup;
+    lookup = [&](const std::string& name, const FileLoc&, TextureKind kind) {
+        const auto& names = kind == TextureKind::kFloat ? d.float_textures : d.spectrum_textures;
+        const auto it = names.find(name);
+        return it == names.end() ? nullptr
+                                 : make_spectrum_texture(d.textures[size_t(it->second)], lookup);
+    };
+    const MaterialEntity& m = d.materials.back();
+    MaterialPtr mat = make_material(m.type, m.params, lookup, m.loc);
+    EXPECT_TRUE(m.params.unused().empty()) << fragment;
+    return mat;
+}
+
+/// Float checkerboards: 0 (smooth) where ⌊u⌋ + ⌊v⌋ is even, 0.3 where odd; a spectrum texture
+/// "paint" (another namespace).
+const std::string kChecks =
+    "Texture \"checks\" \"float\" \"checkerboard\" \"float tex1\" [0] \"float tex2\" [0.3]\n"
+    "Texture \"paint\" \"spectrum\" \"constant\" \"rgb value\" [0.3 0.3 0.3]\n";
+const SurfacePoint kSmoothCheck{{0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0.5f, 0.5f}};
+const SurfacePoint kRoughCheck{{0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {1.5f, 0.5f}};
+
+/// f, pdf and sample() of `a` at sp equal `b`'s bit for bit (the walk's random numbers are keyed
+/// by the directions only, so the same distribution gives the same estimate).
+void expect_identical_at(const SurfacePoint& sp, const Material& a, const Material& b,
+                         uint32_t seed, const std::string& what) {
+    std::mt19937 g(seed);
+    std::uniform_real_distribution<float> u(0, 1);
+    int nonzero = 0;
+    for (int i = 0; i < 100; ++i) {
+        const Vec3f wo = uniform_hemisphere(g), wi = uniform_hemisphere(g);
+        const SampledSpectrum fa = a.f(sp, wo, wi, kWl), fb = b.f(sp, wo, wi, kWl);
+        EXPECT_EQ(std::memcmp(&fa, &fb, sizeof fa), 0) << what << ": f " << fa[0] << " " << fb[0];
+        nonzero += fb[0] > 0;
+        const float pa = a.pdf(sp, wo, wi), pb = b.pdf(sp, wo, wi);
+        EXPECT_EQ(std::memcmp(&pa, &pb, sizeof pa), 0) << what << ": pdf " << pa << " " << pb;
+        const float uc = u(g), u0 = u(g), u1 = u(g);
+        SampledWavelengths w1 = kWl, w2 = kWl;
+        BsdfSample s1, s2;
+        const bool ok = a.sample(sp, wo, uc, u0, u1, w1, s1);
+        ASSERT_EQ(ok, b.sample(sp, wo, uc, u0, u1, w2, s2)) << what;
+        if (!ok) continue;
+        EXPECT_EQ(std::memcmp(&s1.f, &s2.f, sizeof s1.f), 0) << what;
+        EXPECT_EQ(std::memcmp(&s1.wi, &s2.wi, sizeof s1.wi), 0) << what;
+        EXPECT_EQ(std::memcmp(&s1.pdf, &s2.pdf, sizeof s1.pdf), 0) << what;
+        EXPECT_EQ(s1.specular, s2.specular) << what;
+    }
+    EXPECT_GT(nonzero, 10) << what << ": the comparison must see nonzero f";
+}
+
+TEST(MaterialsLayered, TexturedCoatRoughnessIsPerHit) {
+    const std::string rgb = "\"rgb reflectance\" [0.2 0.5 0.8] ";
+    const auto textured = textured_material(kChecks + "Material \"coateddiffuse\" " + rgb +
+                                            "\"texture roughness\" \"checks\"");
+    EXPECT_TRUE(dynamic_cast<const LayeredMaterial&>(*textured).interface_roughness().textured());
+    const auto rough = material("Material \"coateddiffuse\" " + rgb + "\"float roughness\" [0.3]");
+    const auto smooth = material("Material \"coateddiffuse\" " + rgb);
+    expect_identical_at(kRoughCheck, *textured, *rough, 71, "rough check");
+    expect_identical_at(kSmoothCheck, *textured, *smooth, 72, "smooth check");
+    // remaproughness false: the texture value is α.
+    const std::string off = "\"bool remaproughness\" false ";
+    expect_identical_at(
+        kRoughCheck,
+        *textured_material(kChecks + "Material \"coateddiffuse\" " + rgb + off +
+                           "\"texture roughness\" \"checks\""),
+        *material("Material \"coateddiffuse\" " + rgb + off + "\"float roughness\" [0.3]"), 73,
+        "unmapped");
+}
+
+TEST(MaterialsLayered, TexturedCoatedConductorRoughnessIsPerHit) {
+    const std::string metal =
+        "\"spectrum conductor.eta\" \"metal-Au-eta\" \"spectrum conductor.k\" \"metal-Au-k\" ";
+    const auto textured = textured_material(
+        kChecks + "Material \"coatedconductor\" " + metal +
+        "\"texture interface.roughness\" \"checks\" \"texture conductor.roughness\" \"checks\"");
+    const auto rough = material("Material \"coatedconductor\" " + metal +
+                                "\"float interface.roughness\" [0.3] "
+                                "\"float conductor.roughness\" [0.3]");
+    const auto smooth = material("Material \"coatedconductor\" " + metal);
+    ASSERT_TRUE(smooth->is_specular());
+    EXPECT_FALSE(textured->is_specular()) << "smooth at some hits only: NEE must stay on";
+    expect_identical_at(kRoughCheck, *textured, *rough, 74, "rough check");
+    // The smooth check is all deltas: every sample specular, f = 0 for every pair.
+    std::mt19937 g(75);
+    std::uniform_real_distribution<float> u(0, 1);
+    for (int i = 0; i < 100; ++i) {
+        const Vec3f wo = uniform_hemisphere(g), wi = uniform_hemisphere(g);
+        EXPECT_TRUE(textured->f(kSmoothCheck, wo, wi, kWl).is_black());
+        const float pt = textured->pdf(kSmoothCheck, wo, wi),
+                    ps = smooth->pdf(kSmoothCheck, wo, wi);
+        EXPECT_EQ(pt, ps);
+        SampledWavelengths w1 = kWl, w2 = kWl;
+        BsdfSample s1, s2;
+        const float uc = u(g), u0 = u(g), u1 = u(g);
+        const bool ok = textured->sample(kSmoothCheck, wo, uc, u0, u1, w1, s1);
+        ASSERT_EQ(ok, smooth->sample(kSmoothCheck, wo, uc, u0, u1, w2, s2));
+        if (!ok) continue;
+        EXPECT_TRUE(s1.specular);
+        EXPECT_EQ(std::memcmp(&s1.f, &s2.f, sizeof s1.f), 0);
+        EXPECT_EQ(std::memcmp(&s1.wi, &s2.wi, sizeof s1.wi), 0);
+    }
+    // Only the base textured: the coat stays rough everywhere, the base is per hit.
+    const auto base_only = textured_material(kChecks + "Material \"coatedconductor\" " + metal +
+                                             "\"float interface.roughness\" [0.3] "
+                                             "\"texture conductor.roughness\" \"checks\"");
+    expect_identical_at(
+        kSmoothCheck, *base_only,
+        *material("Material \"coatedconductor\" " + metal + "\"float interface.roughness\" [0.3]"),
+        76, "smooth base under a rough coat");
+}
+
+TEST(MaterialsLayered, TexturedThicknessAndG) {
+    const std::string tex =
+        "Texture \"thick\" \"float\" \"checkerboard\" \"float tex1\" [0.05] \"float tex2\" [0.5]\n"
+        "Texture \"aniso\" \"float\" \"checkerboard\" \"float tex1\" [0.3] \"float tex2\" [-0.4]\n";
+    const std::string common =
+        "Material \"coateddiffuse\" \"float roughness\" [0.1] \"rgb albedo\" [0.6 0.6 0.6] ";
+    const auto textured =
+        textured_material(tex + common + "\"texture thickness\" \"thick\" \"texture g\" \"aniso\"");
+    expect_identical_at(kSmoothCheck, *textured,
+                        *material(common + "\"float thickness\" [0.05] \"float g\" [0.3]"), 77,
+                        "even check");
+    expect_identical_at(kRoughCheck, *textured,
+                        *material(common + "\"float thickness\" [0.5] \"float g\" [-0.4]"), 78,
+                        "odd check");
+    const auto& l = dynamic_cast<const LayeredMaterial&>(*textured).settings();
+    EXPECT_TRUE(l.thickness_texture && l.g_texture);
+}
+
+TEST(MaterialsLayered, TexturedParametersErrorsNameTheParameter) {
+    struct Bad {
+        const char* material;
+        const char* param;
+        const char* texture;
+    };
+    for (const Bad& b :
+         {Bad{"coateddiffuse", "roughness", "missing"},
+          Bad{"coateddiffuse", "roughness", "paint"},  // a spectrum texture
+          Bad{"coateddiffuse", "thickness", "paint"}, Bad{"coateddiffuse", "g", "missing"},
+          Bad{"coatedconductor", "interface.uroughness", "paint"},
+          Bad{"coatedconductor", "conductor.vroughness", "missing"}}) {
+        // Through the scene builder, whose lookup throws its own error at the parameter.
+        std::string e;
+        try {
+            SceneDesc d = parse_scene_string("WorldBegin\n" + kChecks + "Material \"" + b.material +
+                                                 "\" \"texture " + b.param + "\" \"" + b.texture +
+                                                 "\"\nShape \"sphere\"\n",
+                                             "t.pbrt", {[](const std::string&) {}});
+            BuildOptions o;
+            o.warnings = [](const std::string&) {};
+            build_scene(d, o);
+        } catch (const SceneError& err) {
+            e = err.what();
+        }
+        EXPECT_NE(e.find("\"texture " + std::string(b.param) + "\""), std::string::npos)
+            << b.param << ": " << e;
+        EXPECT_NE(e.find("no float texture named \"" + std::string(b.texture) + "\""),
+                  std::string::npos)
+            << e;
+        EXPECT_NE(e.find("t.pbrt:4:"), std::string::npos) << e;
+    }
 }
 
 }  // namespace
