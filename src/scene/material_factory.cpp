@@ -108,8 +108,11 @@
 #include "materials/conductor.h"
 #include "materials/dielectric.h"
 #include "materials/diffuse.h"
+#include "materials/diffuse_transmission.h"
 #include "materials/layered.h"
+#include "materials/mix.h"
 #include "materials/textures.h"
+#include "materials/thin_dielectric.h"
 
 namespace tessera {
 
@@ -417,10 +420,33 @@ SpectrumTexturePtr make_imagemap(const TextureEntity& tex, SpectrumType type) {
     return std::make_shared<ImageSpectrumTexture>(img, opt);
 }
 
+MaterialPtr make_thin_dielectric(const ParamDict& p) {
+    return std::make_shared<ThinDielectricMaterial>(coating_eta(p, "eta"));
+}
+
+MaterialPtr make_diffuse_transmission(const ParamDict& p, const TextureLookup& textures) {
+    auto r = spectrum_texture_param(p, "reflectance", SpectrumType::kAlbedo,
+                                    std::make_shared<ConstantSpectrum>(0.25f), textures);
+    auto t = spectrum_texture_param(p, "transmittance", SpectrumType::kAlbedo,
+                                    std::make_shared<ConstantSpectrum>(0.25f), textures);
+    const float scale = p.get_float("scale", 1.0f);
+    if (!(scale >= 0 && std::isfinite(scale))) p.fail(*p.find("scale"), "must be ≥ 0");
+    return std::make_shared<DiffuseTransmissionMaterial>(std::move(r), std::move(t), scale);
+}
+
 }  // namespace
 
+MaterialPtr make_mix_material(const ParamDict& p, const TextureLookup& textures, MaterialPtr a,
+                              MaterialPtr b) {
+    auto amount = float_or_texture(
+        p, "amount", 0.5f, [](float v) { return std::isfinite(v); }, "must be a finite number",
+        textures);
+    return std::make_shared<MixMaterial>(std::move(a), std::move(b), amount.as_texture());
+}
+
 std::vector<std::string> supported_material_types() {
-    return {"coatedconductor", "coateddiffuse", "conductor", "dielectric", "diffuse"};
+    return {"coatedconductor", "coateddiffuse", "conductor", "dielectric", "diffuse",
+            "diffusetransmission", "mix", "thindielectric"};
 }
 
 MaterialPtr make_material(const std::string& type, const ParamDict& params,
@@ -430,6 +456,11 @@ MaterialPtr make_material(const std::string& type, const ParamDict& params,
     if (type == "conductor") return make_conductor(params, textures);
     if (type == "coateddiffuse") return make_coated_diffuse(params, textures);
     if (type == "coatedconductor") return make_coated_conductor(params, textures);
+    if (type == "thindielectric") return make_thin_dielectric(params);
+    if (type == "diffusetransmission") return make_diffuse_transmission(params, textures);
+    if (type == "mix")
+        throw SceneError(loc, "Material \"mix\" refers to named materials: the scene builder makes "
+                              "it (make_mix_material)");
     if (type == "interface")
         throw SceneError(loc,
                          "Material \"interface\" is not supported (Tessera has no "

@@ -42,7 +42,14 @@ SpectrumTexturePtr make_spectrum_texture(const TextureEntity& tex,
                                          const TextureLookup& textures = {},
                                          SpectrumType type = SpectrumType::kAlbedo);
 
-/// Material types make_material accepts (for messages and docs).
+/// pbrt-v4 "mix" of materials a and b (the two "string materials", which the scene builder
+/// resolves): float|texture amount (0.5) is the probability of b, one material chosen per
+/// intersection from a hash of (p, wo). Throws SceneError at a bad "amount".
+MaterialPtr make_mix_material(const ParamDict& params, const TextureLookup& textures, MaterialPtr a,
+                              MaterialPtr b);
+
+/// Material types make_material accepts (for messages and docs; "mix" goes through
+/// make_mix_material).
 std::vector<std::string> supported_material_types();
 
 }  // namespace tessera

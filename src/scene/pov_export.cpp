@@ -191,9 +191,12 @@ class Exporter {
         const ParamDict& p = m.params;
         if (m.type == "diffuse") return diffuse_finish(albedo_rgb(p, "reflectance", 0.5));
         if (m.type == "conductor") {
+            // A textured roughness counts as rough (POV-Ray's mirror has no roughness at all).
+            auto rough_of = [&](const char* name) {
+                return p.type_of(name) == "texture" ? 1.0 : double(p.get_float(name, 0));
+            };
             const double rough =
-                std::max({double(p.get_float("roughness", 0)), double(p.get_float("uroughness", 0)),
-                          double(p.get_float("vroughness", 0))});
+                std::max({rough_of("roughness"), rough_of("uroughness"), rough_of("vroughness")});
             if (rough > 0) warn("rough conductor exported as a perfect mirror");
             Vec3d r;
             if (p.has("reflectance")) {

@@ -238,8 +238,31 @@ private:
     }
 
     // Materials: see scene/material_factory.cpp for every type and parameter.
-    const Material* make_material(MaterialEntity& m) {
-        return scene_->add_material(tessera::make_material(m.type, m.params, lookup(), m.loc));
+    const Material* make_material(MaterialEntity& m) { return scene_->add_material(material_ptr(m, 0)); }
+
+    // --- Material "mix": string materials [a b] (two MakeNamedMaterial names; "interface" is
+    // refused as in pbrt-v4); float|texture amount (0.5) — see make_mix_material.
+    MaterialPtr material_ptr(MaterialEntity& m, int depth) {
+        if (m.type != "mix") return tessera::make_material(m.type, m.params, lookup(), m.loc);
+        const Param* names = m.params.find("materials");
+        if (!names)
+            throw SceneError(m.loc, "Material \"mix\": \"string materials\" (two named materials) is required");
+        const std::vector<std::string> v = m.params.get_strings("materials");
+        if (v.size() != 2)
+            m.params.fail(*names, "needs exactly two material names, got " + std::to_string(v.size()));
+        if (depth > 32) m.params.fail(*names, "mix materials nest more than 32 deep (a cycle?)");
+        MaterialPtr ab[2];
+        for (int i = 0; i < 2; ++i) {
+            MaterialEntity* e = nullptr;  // the last definition of that name
+            for (auto& cand : desc_.materials)
+                if (cand.name == v[size_t(i)]) e = &cand;
+            if (!e) m.params.fail(*names, "no named material \"" + v[size_t(i)] + "\"");
+            if (e->type == "interface")
+                m.params.fail(*names, "\"" + v[size_t(i)] + "\" is an \"interface\" material, which "
+                                      "a mix cannot use");
+            ab[i] = material_ptr(*e, depth + 1);
+        }
+        return make_mix_material(m.params, lookup(), ab[0], ab[1]);
     }
 
     const Material* material_for(const ShapeEntity& s) {

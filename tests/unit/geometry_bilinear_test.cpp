@@ -9,9 +9,8 @@
 #include <random>
 
 #include "geometry/bilinear_patch.h"
-#include "scene/parser.h"
-#include "scene/scene_builder.h"
 #include "scene/shape_factory.h"
+#include "scene_test_util.h"
 
 using namespace tessera;
 
@@ -337,41 +336,28 @@ TEST(BilinearPatch, DegeneratePatchesDoNotCrash) {
 
 namespace {
 
-/// The SceneError message of building `shape` (a Shape directive on line 2), "" if none.
-std::string build_error(const std::string& shape) {
-    try {
-        SceneDesc desc = parse_scene_string("WorldBegin\n" + shape + "\n", "t.pbrt",
-                                            {[](const std::string&) {}});
-        BuildOptions o;
-        o.warnings = [](const std::string&) {};
-        build_scene(desc, o);
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 }  // namespace
 
 TEST(BilinearMesh, MalformedMeshesNameTheParameter) {
     const std::string P4 = "\"point3 P\" [0 0 0 1 0 0 0 1 0 1 1 0]";
-    EXPECT_EQ(build_error("Shape \"bilinearmesh\" " + P4), "");
-    std::string e = build_error("Shape \"bilinearmesh\" " + P4 + " \"integer indices\" [0 1 2]");
+    EXPECT_EQ(scene_build_error("Shape \"bilinearmesh\" " + P4), "");
+    std::string e = scene_build_error("Shape \"bilinearmesh\" " + P4 + " \"integer indices\" [0 1 2]");
     EXPECT_NE(e.find("t.pbrt:2:"), std::string::npos) << e;
     EXPECT_NE(e.find("\"integer indices\""), std::string::npos) << e;
     EXPECT_NE(e.find("multiple of 4"), std::string::npos) << e;
-    e = build_error("Shape \"bilinearmesh\" " + P4 + " \"integer indices\" [0 1 2 4]");
+    e = scene_build_error("Shape \"bilinearmesh\" " + P4 + " \"integer indices\" [0 1 2 4]");
     EXPECT_NE(e.find("t.pbrt:2:"), std::string::npos) << e;
     EXPECT_NE(e.find("out of range"), std::string::npos) << e;
-    e = build_error("Shape \"bilinearmesh\" " + P4 + " \"point2 uv\" [0 0 1 0 0 1]");
+    e = scene_build_error("Shape \"bilinearmesh\" " + P4 + " \"point2 uv\" [0 0 1 0 0 1]");
     EXPECT_NE(e.find("t.pbrt:2:"), std::string::npos) << e;
     EXPECT_NE(e.find("\"point2 uv\""), std::string::npos) << e;
-    e = build_error("Shape \"bilinearmesh\" " + P4 + " \"normal N\" [0 0 1]");
+    e = scene_build_error("Shape \"bilinearmesh\" " + P4 + " \"normal N\" [0 0 1]");
     EXPECT_NE(e.find("\"normal N\""), std::string::npos) << e;
-    e = build_error("Shape \"bilinearmesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0]");
+    e = scene_build_error("Shape \"bilinearmesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0]");
     EXPECT_NE(e.find("t.pbrt:2:1"), std::string::npos) << e;
     EXPECT_NE(e.find("indices"), std::string::npos) << e;
-    e = build_error("Shape \"bilinearmesh\" " + P4 + " \"string emissionfilename\" \"e.exr\"");
+    e = scene_build_error("Shape \"bilinearmesh\" " + P4 + " \"string emissionfilename\" \"e.exr\"");
     EXPECT_NE(e.find("\"string emissionfilename\""), std::string::npos) << e;
     EXPECT_NE(e.find("not supported"), std::string::npos) << e;
 }

@@ -17,6 +17,7 @@
 #include "materials/diffuse.h"
 #include "materials/fresnel.h"
 #include "materials/microfacet.h"
+#include "material_test_util.h"
 #include "materials/textures.h"
 #include "scene/material_factory.h"
 
@@ -24,23 +25,6 @@ namespace tessera {
 namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
-
-SurfacePoint flat_point() {
-    SurfacePoint sp;
-    sp.p = {0, 0, 0};
-    sp.ng = sp.ns = {0, 0, 1};
-    sp.uv = {0.5f, 0.5f};
-    return sp;
-}
-
-Vec3f spherical(double theta, double phi) {
-    return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)),
-            float(std::cos(theta))};
-}
-
-SpectrumTexturePtr constant_tex(float v) {
-    return std::make_shared<ConstantSpectrumTexture>(std::make_shared<ConstantSpectrum>(v));
-}
 
 // Upper tail of χ²_k via the Wilson–Hilferty normal approximation (accurate to a few % of the
 // p-value for k ≳ 10, plenty for a 1 % significance test).

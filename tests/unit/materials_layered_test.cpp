@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "materials/conductor.h"
+#include "material_test_util.h"
 #include "materials/fresnel.h"
 #include "materials/layered.h"
 #include "scene/material_factory.h"
@@ -22,15 +23,6 @@ namespace tessera {
 namespace {
 
 constexpr double kPiD = 3.14159265358979323846;
-
-/// A point of the plane z = 0 (shading frame = world frame).
-const SurfacePoint kFlat{{0, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0.5f, 0.5f}};
-SurfacePoint flat_point() { return kFlat; }
-
-Vec3f spherical(double theta, double phi) {
-    return {float(std::sin(theta) * std::cos(phi)), float(std::sin(theta) * std::sin(phi)),
-            float(std::cos(theta))};
-}
 
 /// The material of a one-directive scene fragment, e.g. `Material "coateddiffuse" ...`. Fails
 /// the test when the factory leaves a parameter unused.
