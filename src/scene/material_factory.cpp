@@ -69,6 +69,21 @@
 //                                                  (float|texture each)
 //   bool remaproughness  true  applies to both
 //
+// Material "thindielectric" (a thin glass sheet: no refraction, interreflection inside):
+//   float|spectrum eta  1.5   (0 means 1); a non-constant spectrum terminates secondaries
+//   smooth only: R' = R + T²R/(1 − R²), T' = 1 − R'; reflection or straight-through transmission
+//
+// Material "diffusetransmission" (Lambertian reflection and transmission, e.g. leaves, paper):
+//   spectrum|rgb|texture reflectance 0.25, transmittance 0.25; float scale 1 (×both, then
+//   clamped to [0, 1]); the lobe is chosen with probability max(R)/(max(R) + max(T))
+//
+// Material "mix":
+//   string materials [a b]   two MakeNamedMaterial names (resolved by the scene builder)
+//   float|texture amount 0.5 b is used with probability amount: one material per intersection,
+//                             chosen from a hash of (p, wo) (pbrt-v4 also hashes the material
+//                             pointers, which would change from run to run). A mix's materials
+//                             do not tint by absorption (absorbs() is false).
+//
 // Not supported (SceneError at the directive): "interface" (needs participating media), and
 // every other type.
 //
