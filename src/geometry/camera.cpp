@@ -1,4 +1,4 @@
-// Perspective camera ray generation with pbrt-v4's screen-window and raster conventions.
+// Perspective and orthographic camera rays with pbrt-v4's screen-window and raster conventions.
 #include "geometry/camera.h"
 
 #include <cmath>
@@ -7,7 +7,8 @@ namespace tessera {
 
 PerspectiveCamera::PerspectiveCamera(const CameraParams& p)
     : world_from_camera_(p.camera_from_world.inverse()), camera_from_world_(p.camera_from_world),
-      xres_(p.xres), yres_(p.yres), lens_radius_(p.lens_radius), focal_distance_(p.focal_distance) {
+      xres_(p.xres), yres_(p.yres), lens_radius_(p.lens_radius), focal_distance_(p.focal_distance),
+      orthographic_(p.orthographic) {
     const float aspect = float(xres_) / float(yres_);
     if (p.has_screen_window) {
         x0_ = p.screen_window[0];
@@ -25,8 +26,11 @@ PerspectiveCamera::PerspectiveCamera(const CameraParams& p)
 Ray PerspectiveCamera::generate_ray(float px, float py, float lens_u, float lens_v) const {
     const double xs = x0_ + (double(px) / xres_) * (double(x1_) - x0_);
     const double ys = y1_ - (double(py) / yres_) * (double(y1_) - y0_);
-    Vec3d dir{xs * tan_half_, ys * tan_half_, 1.0};
-    Vec3d org{0, 0, 0};
+    // Perspective: from the eye through the screen point at z = 1/tan(fov/2) scale; orthographic:
+    // from the screen point itself, along +z (pbrt-v4's OrthographicCamera, screen = camera
+    // space on z = 0).
+    Vec3d dir = orthographic_ ? Vec3d{0, 0, 1} : Vec3d{xs * tan_half_, ys * tan_half_, 1.0};
+    Vec3d org = orthographic_ ? Vec3d{xs, ys, 0} : Vec3d{0, 0, 0};
     if (lens_radius_ > 0) {
         // Concentric disk sample (Shirley–Chiu), then refocus through the plane z = focal distance.
         const double a = 2.0 * lens_u - 1, b = 2.0 * lens_v - 1;
@@ -39,9 +43,9 @@ Ray PerspectiveCamera::generate_ray(float px, float py, float lens_u, float lens
             }
         }
         const Vec3d lens{lens_radius_ * r * std::cos(phi), lens_radius_ * r * std::sin(phi), 0};
-        const Vec3d focus = dir * (double(focal_distance_) / dir.z);
-        org = lens;
-        dir = focus - lens;
+        const Vec3d focus = org + dir * (double(focal_distance_) / dir.z);
+        org = org + lens;
+        dir = focus - org;
     }
     Ray ray;
     ray.o = Vec3f(world_from_camera_.point(org));

@@ -1,5 +1,7 @@
-// pbrt-v4's "perspective" camera: fov on the shorter image axis, screen window, pixel centres at
-// +0.5, raster y down; optional thin lens (lensradius, focaldistance).
+// pbrt-v4's "perspective" and "orthographic" cameras: screen window (default: [−1, 1] on the
+// shorter image axis), pixel centres at +0.5, raster y down; perspective: fov on the shorter axis;
+// orthographic: parallel rays along camera +z from the screen-window point on the z = 0 plane;
+// optional thin lens (lensradius, focaldistance) for both.
 #pragma once
 
 #include "core/transform.h"
@@ -13,6 +15,7 @@ struct CameraParams {
     bool has_screen_window = false;
     float screen_window[4] = {0, 0, 0, 0};  ///< x0 x1 y0 y1
     float lens_radius = 0, focal_distance = 1e6f;
+    bool orthographic = false;  ///< pbrt-v4 "orthographic" (fov unused)
 };
 
 class PerspectiveCamera {
@@ -33,6 +36,7 @@ private:
     float x0_, x1_, y0_, y1_;  ///< screen window
     float tan_half_;
     float lens_radius_, focal_distance_;
+    bool orthographic_;
 };
 
 }  // namespace tessera

@@ -140,14 +140,18 @@ private:
         // float fov (90) on the shorter image axis; float screenwindow [x0 x1 y0 y1];
         // float lensradius (0), focaldistance (1e6); float shutteropen (0), shutterclose (1).
         auto& cam = desc_.camera;
-        if (cam.type != "perspective") unsupported(cam, "Camera", "perspective");
+        // --- Camera "orthographic": the same parameters except fov (parallel rays along the view
+        // direction from the screen window, [−1, 1] on the shorter axis in camera units).
+        if (cam.type != "perspective" && cam.type != "orthographic")
+            unsupported(cam, "Camera", "perspective, orthographic");
         const float open = cam.params.get_float("shutteropen", 0);
         const float close = cam.params.get_float("shutterclose", 1);
         st.imaging_ratio = (close - open) * iso / 100;
         reject_unimplemented(cam, "Camera", {"frameaspectratio"}, o_);
         CameraParams& cp = st.camera;
         cp.camera_from_world = cam.camera_from_world;
-        cp.fov_degrees = cam.params.get_float("fov", 90);
+        cp.orthographic = cam.type == "orthographic";
+        if (!cp.orthographic) cp.fov_degrees = cam.params.get_float("fov", 90);
         const auto sw = cam.params.get_floats("screenwindow");
         if (!sw.empty()) {
             if (sw.size() != 4)

@@ -2,6 +2,9 @@
 // raster y down, world +x on the image right for LookAt along +z with +y up.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+
 #include "geometry/camera.h"
 
 using namespace tessera;
@@ -79,4 +82,37 @@ TEST(PerspectiveCamera, RayOriginIsEye) {
     EXPECT_NEAR(r.o.x, 1, 1e-6);
     EXPECT_NEAR(r.o.y, 2, 1e-6);
     EXPECT_NEAR(r.o.z, 3, 1e-6);
+}
+
+TEST(OrthographicCamera, ParallelRaysFromTheScreenWindow) {
+    // pbrt-v4: 200×100 → screen x ∈ [−2, 2], y ∈ [−1, 1] in camera units on z = 0, rays +z.
+    CameraParams p = look_along_z(200, 100, 90);
+    p.orthographic = true;
+    const PerspectiveCamera cam(p);
+    for (const auto& [px, py, x, y] : {std::array<float, 4>{0, 0, -2, 1}, {200, 0, 2, 1},
+                                      {0, 100, -2, -1}, {100, 50, 0, 0}, {150, 25, 1, 0.5f}}) {
+        const Ray r = cam.generate_ray(px, py);
+        expect_dir(r.d, {0, 0, 1});
+        EXPECT_NEAR(r.o.x, x, 1e-6) << px << "," << py;
+        EXPECT_NEAR(r.o.y, y, 1e-6) << px << "," << py;
+        EXPECT_NEAR(r.o.z, 0, 1e-6);
+    }
+}
+
+TEST(OrthographicCamera, ThinLensFocusesOnThePlane) {
+    // Every lens sample of one pixel meets the same point on the plane z = focaldistance.
+    CameraParams p = look_along_z(64, 64, 90);
+    p.orthographic = true;
+    p.lens_radius = 0.3f;
+    p.focal_distance = 5;
+    const PerspectiveCamera cam(p);
+    const Ray c = cam.generate_ray(40, 20, 0.5f, 0.5f);  // lens centre: the pinhole ray
+    const Vec3f focus = c.o + c.d * ((5 - c.o.z) / c.d.z);
+    for (float u : {0.1f, 0.7f, 0.95f}) {
+        const Ray r = cam.generate_ray(40, 20, u, 1 - u);
+        const Vec3f hit = r.o + r.d * ((5 - r.o.z) / r.d.z);
+        EXPECT_NEAR(hit.x, focus.x, 1e-4);
+        EXPECT_NEAR(hit.y, focus.y, 1e-4);
+        EXPECT_GT(std::abs(r.o.x - c.o.x) + std::abs(r.o.y - c.o.y), 1e-3);  // left the centre
+    }
 }
