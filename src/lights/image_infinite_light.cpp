@@ -10,6 +10,14 @@
 
 namespace tessera {
 
+namespace {
+/// Luminance of a linear sRGB texel (its Y before any scale), clamped at 0, computed in T.
+template <typename T>
+T texel_luminance(const std::array<float, 3>& c) {
+    return std::max(T(0), T(0.2126) * c[0] + T(0.7152) * c[1] + T(0.0722) * c[2]);
+}
+}  // namespace
+
 Vec3f equal_area_square_to_sphere(float px, float py) {
     const float u = 2 * px - 1, v = 2 * py - 1;
     const float up = std::abs(u), vp = std::abs(v);
@@ -55,7 +63,7 @@ ImageInfiniteLight::ImageInfiniteLight(std::vector<std::array<float, 3>> rgb, in
     for (size_t i = 0; i < texels_.size(); ++i) {
         const auto& c = rgb[i];
         const float m = std::max(0.0f, std::max(c[0], std::max(c[1], c[2])));
-        lum[i] = std::max(0.0f, 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]);
+        lum[i] = texel_luminance<float>(c);
         if (!(m > 0)) {
             texels_[i] = {-1, 0};
             continue;
@@ -123,8 +131,7 @@ double ImageInfiniteLight::upper_hemisphere_illuminance(const std::vector<std::a
     double e = 0;
     for (int y = 0; y < n; ++y)
         for (int x = 0; x < n; ++x) {
-            const auto& c = rgb[size_t(y) * n + x];
-            const double lum = 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+            const double lum = texel_luminance<double>(rgb[size_t(y) * n + x]);
             if (!(lum > 0)) continue;
             double cos_sum = 0;
             for (int j = 0; j < k; ++j)
