@@ -84,13 +84,18 @@ void expect_within_3_sigma(const Estimate& e, double expected, const char* what)
     EXPECT_GT(e.standard_error, 0.0) << what << ": no variance means the test measures nothing";
 }
 
-RenderCommandOptions scene(const char* name, uint64_t spp) {
+/// The stat tests' render settings for the scene file at `path`.
+RenderCommandOptions stat_options(const std::string& path, uint64_t spp) {
     RenderCommandOptions o;
-    o.scene = source_path(std::string("tests/golden/scenes/") + name);
+    o.scene = path;
     o.spp = spp;
     o.threads = 2;
     o.spectrum = "s8v";
     return o;
+}
+
+RenderCommandOptions scene(const char* name, uint64_t spp) {
+    return stat_options(source_path(std::string("tests/golden/scenes/") + name), spp);
 }
 
 }  // namespace
@@ -214,6 +219,24 @@ std::string environment_scene(const std::string& name, int n,
     std::ofstream(dir + "/scene.pbrt") << world;
     return dir + "/scene.pbrt";
 }
+
+/// A ρ = ½ plane facing +z, seen from above at maxdepth 1 (direct light only), under the n×n
+/// map f; `light_params` are appended to its LightSource directive.
+RenderCommandOptions plane_under_map(const std::string& name, int n,
+                                     const std::function<float(const Vec3f&)>& f,
+                                     const std::string& light_params = "") {
+    return stat_options(environment_scene(name, n, f, R"(
+LookAt 0 0 1  0 0 0  0 1 0
+Camera "perspective" "float fov" [20]
+Film "rgb" "integer xresolution" [16] "integer yresolution" [16]
+PixelFilter "box"
+Integrator "path" "integer maxdepth" [1]
+WorldBegin
+LightSource "infinite" "string filename" "env.exr" )" + light_params + R"(
+Material "diffuse" "spectrum reflectance" [360 0.5 830 0.5]
+Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "integer indices" [0 1 2  0 2 3]
+)"), 8);
+}
 }  // namespace
 
 // 256 seeds: with 16 seeds this test once read 0.9963 ± 0.0010 (t = −3.9, a 1-in-700 draw of
@@ -223,8 +246,7 @@ std::string environment_scene(const std::string& name, int n,
 TEST(Environment, ConstantMapFurnaceIsOne) {
     // An albedo-1 sphere inside a constant environment map of rgb (1,1,1): luminance 1 everywhere,
     // with the map both importance-sampled by NEE and hit by BSDF rays (MIS).
-    RenderCommandOptions o;
-    o.scene = environment_scene("const", 32, [](const Vec3f&) { return 1.0f; }, R"(
+    const RenderCommandOptions o = stat_options(environment_scene("const", 32, [](const Vec3f&) { return 1.0f; }, R"(
 LookAt 0 0 -4  0 0 0  0 1 0
 Camera "perspective" "float fov" [30]
 Film "rgb" "integer xresolution" [16] "integer yresolution" [16]
@@ -234,10 +256,7 @@ WorldBegin
 LightSource "infinite" "string filename" "env.exr"
 Material "diffuse" "spectrum reflectance" [360 1 830 1]
 Shape "sphere" "float radius" [1]
-)");
-    o.spp = 8;
-    o.threads = 2;
-    o.spectrum = "s8v";
+)"), 8);
     expect_within_3_sigma(over_seeds(o, 256), 1.0, "environment map furnace");
 }
 
@@ -245,42 +264,15 @@ TEST(Environment, HalfBrightMapLightsAPlaneByItsUpperHemisphere) {
     // Map = 2 on the upper hemisphere (z > 0), 0 below; a ρ = ½ plane facing +z reflects
     // L = ρ/π ∫ L cos dω = ½ · 2 = 1 in luminance. Half the map is black, so importance sampling
     // and its pdf must be right for the estimate to be unbiased.
-    RenderCommandOptions o;
-    o.scene = environment_scene("half", 128, [](const Vec3f& d) { return d.z > 0 ? 2.0f : 0.0f; }, R"(
-LookAt 0 0 1  0 0 0  0 1 0
-Camera "perspective" "float fov" [20]
-Film "rgb" "integer xresolution" [16] "integer yresolution" [16]
-PixelFilter "box"
-Integrator "path" "integer maxdepth" [1]
-WorldBegin
-LightSource "infinite" "string filename" "env.exr"
-Material "diffuse" "spectrum reflectance" [360 0.5 830 0.5]
-Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "integer indices" [0 1 2  0 2 3]
-)");
-    o.spp = 8;
-    o.threads = 2;
-    o.spectrum = "s8v";
+    const auto o = plane_under_map("half", 128, [](const Vec3f& d) { return d.z > 0 ? 2.0f : 0.0f; });
     expect_within_3_sigma(over_seeds(o, 16), 1.0, "half-bright environment on a plane");
 }
 
 TEST(Environment, IlluminanceScalesTheMapToTheGivenValue) {
     // "float illuminance" [3] on a map that is bright near the zenith and dim elsewhere: an
     // upward ρ = ½ plane then reflects L = ρ·E/π = 1.5/π in luminance whatever the map's shape.
-    RenderCommandOptions o;
-    o.scene = environment_scene("illum", 64, [](const Vec3f& d) { return d.z > 0.8f ? 7.0f : 0.3f; }, R"(
-LookAt 0 0 1  0 0 0  0 1 0
-Camera "perspective" "float fov" [20]
-Film "rgb" "integer xresolution" [16] "integer yresolution" [16]
-PixelFilter "box"
-Integrator "path" "integer maxdepth" [1]
-WorldBegin
-LightSource "infinite" "string filename" "env.exr" "float illuminance" [3]
-Material "diffuse" "spectrum reflectance" [360 0.5 830 0.5]
-Shape "trianglemesh" "point3 P" [-10 -10 0  10 -10 0  10 10 0  -10 10 0] "integer indices" [0 1 2  0 2 3]
-)");
-    o.spp = 8;
-    o.threads = 2;
-    o.spectrum = "s8v";
+    const auto o = plane_under_map("illum", 64, [](const Vec3f& d) { return d.z > 0.8f ? 7.0f : 0.3f; },
+                                   R"("float illuminance" [3])");
     expect_within_3_sigma(over_seeds(o, 16), 1.5 / kPi, "environment map with illuminance 3");
 }
 
