@@ -9,20 +9,7 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 scene=$src/references/scenes/cornell-box/cornell-box.pbrt
 common=(--resolution 32x32 --spp 6 --seed 3 --spectrum s8v --quiet)
 fails=0 passes=0
-check() {  # check NAME COMMAND...
-    local name=$1; shift
-    if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; fails=$((fails + 1)); fi
-}
-hash_of() { "$tessera" hash "$@"; }
-# Waits (up to 60 s) until render PID is registered: its signal handler is installed by then. A
-# signal sent earlier meets the SIG_IGN a non-interactive shell gives background jobs, and is lost.
-wait_registered() {
-    local until=$((SECONDS + 60))
-    until "$tessera" ctl list 2>/dev/null | grep -q "^ *$1 "; do
-        [ $SECONDS -ge $until ] && { echo "render $1 never registered"; return 1; }
-        sleep 0.1
-    done
-}
+. "$src/tests/golden/script_lib.sh"
 
 # Full render, then a crop, a pixel and two sample ranges.
 "$tessera" render "$scene" "${common[@]}" --threads 2 -o full.exr || { echo "render failed"; exit 1; }

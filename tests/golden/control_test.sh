@@ -10,18 +10,7 @@ export TESSERA_RUNTIME_DIR=$work/runtime  # a private registry, not the user's r
 scene=$src/references/scenes/cornell-box/cornell-box.pbrt
 common=(--resolution 32x32 --spectrum s8v --seed 3 --quiet --threads 2 --tile-size 8)
 fails=0 passes=0
-check() {  # check NAME COMMAND...
-    local name=$1; shift
-    if "$@"; then passes=$((passes + 1)); else echo "FAILED: $name"; fails=$((fails + 1)); fi
-}
-hash_of() { "$tessera" hash "$@"; }
-wait_for() {  # wait_for SECONDS COMMAND...: polls until the command succeeds
-    local until=$((SECONDS + $1)); shift
-    while ! "$@" 2>/dev/null; do
-        [ $SECONDS -ge $until ] && return 1
-        sleep 0.1
-    done
-}
+. "$src/tests/golden/script_lib.sh"
 
 # ---- tev: a fake tev on 127.0.0.1 decodes every packet ----
 cat > fake_tev.py <<'PY'
@@ -141,7 +130,7 @@ check "a vanished tev leaves the image complete" test "$(hash_of tevkill.exr)" =
 
 # ---- tessera ctl against a running render ----
 "$tessera" render "$scene" "${common[@]}" --spp 0 -o ctl.exr 2> ctl.err & rpid=$!
-wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$rpid \""
+wait_registered "$rpid" 30
 check "ctl list shows the render" eval "\"$tessera\" ctl list | grep -q 'cornell-box'"
 check "ctl status answers" eval "\"$tessera\" ctl $rpid status | grep -q 'spp [0-9]*/unlimited'"
 check "ctl save writes the given path" "$tessera" ctl "$rpid" save "$work/snap.exr"
@@ -159,15 +148,15 @@ wait "$rpid"
 check "the stopped render exits 0" test $? -eq 0
 check "the stopped render wrote its image" test -s ctl.exr
 check "ignoring the stale message was logged" grep -q "earlier process" ctl.err
-check "the registry entry is gone" eval "! \"$tessera\" ctl list | grep -q \"^ *$rpid \""
+check "the registry entry is gone" eval "! is_registered $rpid"
 "$tessera" ctl 999999 status 2> dead.err
 check "ctl to a PID that is not a render exits 2" test $? -eq 2
 
 # ---- two renders at once: each message reaches only its target ----
 "$tessera" render "$scene" "${common[@]}" --spp 0 -o two-a.exr 2> two-a.err & apid=$!
 "$tessera" render "$scene" "${common[@]}" --spp 0 -o two-b.exr 2> two-b.err & bpid=$!
-wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$apid \""
-wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$bpid \""
+wait_registered "$apid" 30
+wait_registered "$bpid" 30
 check "the control queue is private to this user (mode 0600)" \
     eval "ipcs -q | awk -v u=\"$(id -un)\" '\$3 == u {print \$4}' | grep -qx 600"
 check "ctl A stop exits 0" "$tessera" ctl "$apid" stop
@@ -199,7 +188,7 @@ if libc.msgsnd(qid, ctypes.byref(m), ctypes.c_size_t(len(body)), 0o4000) != 0:
     sys.exit("msgsnd failed: errno %d" % ctypes.get_errno())
 PY
 "$tessera" render "$scene" "${common[@]}" --spp 0 -o bad-msg.exr 2> bad-msg.err & cpid=$!
-wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$cpid \""
+wait_registered "$cpid" 30
 check "a raw malformed message can be sent" python3 raw_send.py "$cpid"
 sleep 1
 check "the render survives the malformed message" kill -0 "$cpid"
@@ -238,7 +227,7 @@ for delay in 0 0.3 1; do
     "$tessera" render "$scene" "${common[@]}" --spp 0 --checkpoint ck.bin -o stop.exr & p=$!
     # A signal before main() installs its handler is lost (the shell ignores SIGINT for `&`
     # jobs), so count the delay from when the render is registered, i.e. rendering.
-    wait_for 30 eval "\"$tessera\" ctl list | grep -q \"^ *$p \""
+    wait_registered "$p" 30
     sleep "$delay"
     kill -INT "$p"
     wait "$p"
