@@ -5,7 +5,7 @@
 
 namespace tessera {
 
-PerspectiveCamera::PerspectiveCamera(const CameraParams& p)
+ProjectiveCamera::ProjectiveCamera(const CameraParams& p)
     : world_from_camera_(p.camera_from_world.inverse()), camera_from_world_(p.camera_from_world),
       xres_(p.xres), yres_(p.yres), lens_radius_(p.lens_radius), focal_distance_(p.focal_distance),
       orthographic_(p.orthographic) {
@@ -23,12 +23,12 @@ PerspectiveCamera::PerspectiveCamera(const CameraParams& p)
     tan_half_ = float(std::tan(double(p.fov_degrees) * M_PI / 360.0));
 }
 
-Ray PerspectiveCamera::generate_ray(float px, float py, float lens_u, float lens_v) const {
+Ray ProjectiveCamera::generate_ray(float px, float py, float lens_u, float lens_v) const {
     const double xs = x0_ + (double(px) / xres_) * (double(x1_) - x0_);
     const double ys = y1_ - (double(py) / yres_) * (double(y1_) - y0_);
-    // Perspective: from the eye through the screen point at z = 1/tan(fov/2) scale; orthographic:
-    // from the screen point itself, along +z (pbrt-v4's OrthographicCamera, screen = camera
-    // space on z = 0).
+    // Perspective: from the eye towards the screen point scaled by tan(fov/2) on the plane z = 1;
+    // orthographic: from the screen point itself on z = 0, along +z (pbrt-v4's
+    // OrthographicCamera: screen space is camera space).
     Vec3d dir = orthographic_ ? Vec3d{0, 0, 1} : Vec3d{xs * tan_half_, ys * tan_half_, 1.0};
     Vec3d org = orthographic_ ? Vec3d{xs, ys, 0} : Vec3d{0, 0, 0};
     if (lens_radius_ > 0) {
@@ -53,7 +53,7 @@ Ray PerspectiveCamera::generate_ray(float px, float py, float lens_u, float lens
     return ray;
 }
 
-float PerspectiveCamera::camera_depth(const Vec3f& p) const {
+float ProjectiveCamera::camera_depth(const Vec3f& p) const {
     return float(camera_from_world_.point(Vec3d(p)).z);
 }
 

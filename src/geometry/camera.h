@@ -18,9 +18,10 @@ struct CameraParams {
     bool orthographic = false;  ///< pbrt-v4 "orthographic" (fov unused)
 };
 
-class PerspectiveCamera {
+/// pbrt-v4's projective cameras ("perspective", "orthographic": CameraParams::orthographic).
+class ProjectiveCamera {
 public:
-    explicit PerspectiveCamera(const CameraParams& p);
+    explicit ProjectiveCamera(const CameraParams& p);
     /// World-space ray through continuous raster position (px, py) (pixel (i,j) spans
     /// [i,i+1)×[j,j+1), row 0 at the top), lens sample (u, v) in [0,1)². Direction normalised.
     /// Camera ray weight is 1 (pbrt-v4: no cos⁴ factor).

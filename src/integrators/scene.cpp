@@ -115,7 +115,7 @@ void Scene::add_infinite_light(std::shared_ptr<const InfiniteLight> light) {
 }
 
 void Scene::set_camera(const CameraParams& params) {
-    camera_ = std::make_unique<PerspectiveCamera>(params);
+    camera_ = std::make_unique<ProjectiveCamera>(params);
 }
 
 void Scene::commit() {

@@ -68,7 +68,7 @@ public:
     /// Builds the BVH and the light sampler.
     void commit();
 
-    const PerspectiveCamera& camera() const { return *camera_; }
+    const ProjectiveCamera& camera() const { return *camera_; }
     const PowerLightSampler& light_sampler() const { return *light_sampler_; }
     const std::vector<std::shared_ptr<const InfiniteLight>>& infinite_lights() const {
         return infinite_;
@@ -104,7 +104,7 @@ private:
     std::vector<Instance> instances_;  ///< indexed by Embree instance (top-level geom) id
     size_t instanced_triangles_ = 0;
     std::vector<bool> prototype_committed_;
-    std::unique_ptr<PerspectiveCamera> camera_;
+    std::unique_ptr<ProjectiveCamera> camera_;
     std::unique_ptr<PowerLightSampler> light_sampler_;
     size_t triangles_ = 0;
     float radius_ = 0;

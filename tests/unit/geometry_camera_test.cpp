@@ -27,13 +27,13 @@ void expect_dir(const Vec3f& got, Vec3d want) {
 }  // namespace
 
 TEST(PerspectiveCamera, CentreRayLooksForward) {
-    const PerspectiveCamera cam(look_along_z(200, 100, 90));
+    const ProjectiveCamera cam(look_along_z(200, 100, 90));
     expect_dir(cam.generate_ray(100, 50).d, {0, 0, 1});
 }
 
 TEST(PerspectiveCamera, CornersLandscapeFovOnShorterAxis) {
     // 200×100, fov 90: screen x ∈ [−2, 2], y ∈ [−1, 1], tan(45°) = 1.
-    const PerspectiveCamera cam(look_along_z(200, 100, 90));
+    const ProjectiveCamera cam(look_along_z(200, 100, 90));
     expect_dir(cam.generate_ray(0, 0).d, {-2, 1, 1});     // top left
     expect_dir(cam.generate_ray(200, 0).d, {2, 1, 1});    // top right
     expect_dir(cam.generate_ray(0, 100).d, {-2, -1, 1});  // bottom left
@@ -41,7 +41,7 @@ TEST(PerspectiveCamera, CornersLandscapeFovOnShorterAxis) {
 }
 
 TEST(PerspectiveCamera, CornersPortraitFovOnShorterAxis) {
-    const PerspectiveCamera cam(look_along_z(100, 200, 60));
+    const ProjectiveCamera cam(look_along_z(100, 200, 60));
     const double t = std::tan(M_PI / 6);
     expect_dir(cam.generate_ray(0, 0).d, {-t, 2 * t, 1});
     expect_dir(cam.generate_ray(100, 200).d, {t, -2 * t, 1});
@@ -49,7 +49,7 @@ TEST(PerspectiveCamera, CornersPortraitFovOnShorterAxis) {
 
 TEST(PerspectiveCamera, PixelCentreAtHalf) {
     // Pixel (0, 0)'s centre (0.5, 0.5) of a 2×2 image with fov 90 looks at screen (−0.5, 0.5).
-    const PerspectiveCamera cam(look_along_z(2, 2, 90));
+    const ProjectiveCamera cam(look_along_z(2, 2, 90));
     expect_dir(cam.generate_ray(0.5f, 0.5f).d, {-0.5, 0.5, 1});
 }
 
@@ -58,7 +58,7 @@ TEST(PerspectiveCamera, ScreenWindowOverridesDefault) {
     p.has_screen_window = true;
     const float sw[4] = {0, 1, 0, 1};
     std::copy(sw, sw + 4, p.screen_window);
-    const PerspectiveCamera cam(p);
+    const ProjectiveCamera cam(p);
     expect_dir(cam.generate_ray(0, 0).d, {0, 1, 1});
     expect_dir(cam.generate_ray(100, 100).d, {1, 0, 1});
 }
@@ -68,7 +68,7 @@ TEST(PerspectiveCamera, MirroredLookAtSwapsImageSides) {
     // now appears on the image LEFT.
     CameraParams p = look_along_z(100, 100, 90);
     p.camera_from_world = Transform::scale({-1, 1, 1}) * p.camera_from_world;
-    const PerspectiveCamera cam(p);
+    const ProjectiveCamera cam(p);
     const Vec3f right_edge = cam.generate_ray(100, 50).d;
     EXPECT_LT(right_edge.x, 0.0f);
 }
@@ -77,7 +77,7 @@ TEST(PerspectiveCamera, RayOriginIsEye) {
     CameraParams p;
     p.camera_from_world = Transform::look_at({1, 2, 3}, {1, 2, 4}, {0, 1, 0});
     p.xres = p.yres = 10;
-    const PerspectiveCamera cam(p);
+    const ProjectiveCamera cam(p);
     const Ray r = cam.generate_ray(5, 5);
     EXPECT_NEAR(r.o.x, 1, 1e-6);
     EXPECT_NEAR(r.o.y, 2, 1e-6);
@@ -88,7 +88,7 @@ TEST(OrthographicCamera, ParallelRaysFromTheScreenWindow) {
     // pbrt-v4: 200×100 → screen x ∈ [−2, 2], y ∈ [−1, 1] in camera units on z = 0, rays +z.
     CameraParams p = look_along_z(200, 100, 90);
     p.orthographic = true;
-    const PerspectiveCamera cam(p);
+    const ProjectiveCamera cam(p);
     for (const auto& [px, py, x, y] : {std::array<float, 4>{0, 0, -2, 1}, {200, 0, 2, 1},
                                       {0, 100, -2, -1}, {100, 50, 0, 0}, {150, 25, 1, 0.5f}}) {
         const Ray r = cam.generate_ray(px, py);
@@ -105,7 +105,7 @@ TEST(OrthographicCamera, ThinLensFocusesOnThePlane) {
     p.orthographic = true;
     p.lens_radius = 0.3f;
     p.focal_distance = 5;
-    const PerspectiveCamera cam(p);
+    const ProjectiveCamera cam(p);
     const Ray c = cam.generate_ray(40, 20, 0.5f, 0.5f);  // lens centre: the pinhole ray
     const Vec3f focus = c.o + c.d * ((5 - c.o.z) / c.d.z);
     for (float u : {0.1f, 0.7f, 0.95f}) {
