@@ -246,6 +246,7 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     SceneDesc& desc = job->desc;
     BuildOptions bo;
     bo.lenient = o.lenient;
+    bo.integrator_override = o.integrator;
     job->built = build_scene(desc, bo);
     BuiltScene& built = job->built;
     RenderSettings& st = built.settings;
@@ -672,8 +673,15 @@ int render(const RenderCommandOptions& cmdline) {
 
     if (!o.debug_sample.empty()) {
         const auto v = parse_ints("--debug-sample", o.debug_sample, ',', 3);
-        if (v[0] < 0 || v[1] < 0 || v[0] >= width || v[1] >= height || v[2] < 0)
-            throw FlagError("--debug-sample: " + o.debug_sample + " is not a pixel of the image and a sample index >= 0");
+        // Pixels up to the filter border outside the image are sampled too (their splats reach
+        // the edge pixels), so their samples can be re-run as well.
+        const IntRect sampled = IntRect{0, 0, width, height}.expanded(splatter.border());
+        if (!sampled.contains(int(v[0]), int(v[1])) || v[2] < 0)
+            throw FlagError(fmt::format("--debug-sample: {} is not a sampled pixel (x in [{}, {}), "
+                                        "y in [{}, {}): the image and its filter border) and a "
+                                        "sample index >= 0",
+                                        o.debug_sample, sampled.x0, sampled.x1, sampled.y0,
+                                        sampled.y1));
         print_debug_sample(source, splatter, int(v[0]), int(v[1]), uint64_t(v[2]));
         return 0;
     }
@@ -688,6 +696,8 @@ int render(const RenderCommandOptions& cmdline) {
     md["threads"] = std::to_string(threads);
     md["filter"] = fmt::format("{}:{}", filter->name(), filter->radius());
     md["integrator"] = fmt::format("{}:maxdepth={}", integrator->name(), io.max_depth);
+    if (!st.integrator_substituted_from.empty())
+        md["integrator_substituted"] = st.integrator_substituted_from + " -> " + integrator->name();
     md["spectrum"] = layout.preset;
     md["scene"] = o.scene;
     md["scene_hash"] = shash;
@@ -737,10 +747,7 @@ int render(const RenderCommandOptions& cmdline) {
                     o.resume, k, was, v,
                     k == "scene_hash" ? " (another scene, or the scene file changed)" : ""));
         }
-        const std::vector<IntRect> windows = make_windows(
-            sample_pixels_for(film.region(), film.full().intersect(splatter.image()),
-                              splatter.border()),
-            o.tile_size);
+        const std::vector<IntRect> windows = make_windows(sample_area(film, splatter), o.tile_size);
         if (ck->windows.size() != windows.size() || !(ck->file.film.region() == film.region()) ||
             ck->file.film.layout().channels() != layout.channels())
             throw FlagError("--resume: " + o.resume + " has another window or channel layout");
@@ -871,9 +878,7 @@ int render(const RenderCommandOptions& cmdline) {
     auto last_registry = last_checkpoint;
     const uint64_t area_pixels = [&] {
         uint64_t a = 0;
-        const IntRect sampled = sample_pixels_for(
-            film.region(), film.full().intersect(splatter.image()), splatter.border());
-        for (const IntRect& w : make_windows(sampled, o.tile_size))
+        for (const IntRect& w : make_windows(sample_area(film, splatter), o.tile_size))
             a += uint64_t(w.width()) * uint64_t(w.height());
         return a;
     }();

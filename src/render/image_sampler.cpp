@@ -14,7 +14,12 @@ namespace tessera {
 
 IntRect sample_pixels_for(const IntRect& region, const IntRect& image, int border) {
     if (region.empty()) return {};
-    return region.expanded(border).intersect(image);
+    return region.expanded(border).intersect(image.expanded(border));
+}
+
+IntRect sample_area(const Film& film, const Splatter& splatter) {
+    return sample_pixels_for(film.region(), film.full().intersect(splatter.image()),
+                             splatter.border());
 }
 
 std::vector<IntRect> make_windows(const IntRect& area, int tile_size) {

@@ -60,8 +60,14 @@ struct SamplerHooks {
     std::function<void(uint64_t samples_done, uint64_t samples_total)> on_progress;
 };
 
-/// Pixels whose samples can reach `region`: region grown by `border`, clipped to `image`.
+/// Pixels whose samples can reach `region`: region grown by `border`, clipped to `image` grown
+/// by the same border. Pixels outside the image are sampled too: as in pbrt-v4, a pixel is the
+/// filter-weighted integral over the whole film plane, so a pixel at the image edge sees the
+/// scene just past it (their splats land only inside the image; see Splatter).
 IntRect sample_pixels_for(const IntRect& region, const IntRect& image, int border);
+/// The sample pixels of a render of `film` with `splatter`:
+/// sample_pixels_for(film.region(), film.full() ∩ splatter.image(), splatter.border()).
+IntRect sample_area(const Film& film, const Splatter& splatter);
 /// Render windows of tile_size² (clipped at the right/bottom edges) covering `area`, in scan
 /// order (rows top to bottom, left to right). tile_size >= 1.
 std::vector<IntRect> make_windows(const IntRect& area, int tile_size);

@@ -41,8 +41,7 @@ SamplerStats ImageSampler::run_stochastic(const SampleSource& source, const Spla
     const int border = splatter.border();
     const int channels = film.layout().channels();
     const int n = opt.threads;
-    const IntRect area =
-        sample_pixels_for(film.region(), film.full().intersect(splatter.image()), border);
+    const IntRect area = sample_area(film, splatter);
     const uint64_t pixels = detail::area(area);
     const uint64_t total = opt.unlimited ? 0 : opt.sample_end - opt.sample_begin;
     const uint64_t samples_total = opt.unlimited ? 0 : pixels * total;

@@ -70,8 +70,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
                                      const SamplerHooks& hooks) {
     const int border = splatter.border();
     const int channels = film.layout().channels();
-    const IntRect area =
-        sample_pixels_for(film.region(), film.full().intersect(splatter.image()), border);
+    const IntRect area = sample_area(film, splatter);
     windows_ = make_windows(area, opt.tile_size);
     const std::vector<IntRect>& windows = windows_;
     if (!opt.window_start.empty() && opt.window_start.size() != windows.size()) {

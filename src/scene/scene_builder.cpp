@@ -188,14 +188,44 @@ private:
         // which has the same expectation); bool regularize (false only).
         // volpath is rendered by the path integrator: Tessera has no participating media, and
         // without media the two estimate the same integral.
+        // "bdpt", "mlt", "sppm", "lightpath", "simplepath", "randomwalk" are other estimators of
+        // the same image: rendered with "path" (their maxdepth kept), with one warning, and the
+        // substitution recorded in the image header. "ambientocclusion" and "aov" compute other
+        // images: refused. A --integrator flag (BuildOptions::integrator_override) replaces the
+        // file's choice before any of this is checked.
         auto& integ = desc_.integrator;
-        if (integ.type != "path" && integ.type != "volpath" && integ.type != "direct")
-            unsupported(integ, "Integrator", "path, volpath, direct");
-        st.integrator.name = integ.type == "direct" ? "direct" : "path";
+        static const std::set<std::string> same_image = {"bdpt",       "mlt",        "sppm",
+                                                         "lightpath", "simplepath", "randomwalk"};
         st.integrator.max_depth = integ.params.get_int("maxdepth", 5);
-        integ.params.get_string("lightsampler", "bvh");
-        if (integ.params.get_bool("regularize", false))
-            reject_unimplemented(integ, "Integrator", {"regularize"}, o_);
+        if (!o_.integrator_override.empty()) {
+            // The flag decides (make_integrator checks its name); the file's other integrator
+            // parameters belong to an integrator that is not used.
+            st.integrator.name = o_.integrator_override;
+            for (const Param& p : integ.params.params()) p.used = true;
+        } else if (same_image.count(integ.type)) {
+            st.integrator.name = "path";
+            st.integrator_substituted_from = integ.type;
+            emit_warning(o_.warnings, integ.loc,
+                         "Integrator \"" + integ.type + "\" is rendered with Tessera's \"path\" "
+                         "integrator (same converged image, other noise; maxdepth " +
+                             std::to_string(st.integrator.max_depth) +
+                             " kept; the image header records it)");
+            for (const Param& p : integ.params.params()) p.used = true;
+        } else if (integ.type == "ambientocclusion" || integ.type == "aov") {
+            throw SceneError(integ.loc, "Integrator \"" + integ.type +
+                                            "\" computes another image than a light-transport "
+                                            "render and is not supported by Tessera; choose one "
+                                            "with --integrator path|direct|albedo|normal|depth");
+        } else {
+            if (integ.type != "path" && integ.type != "volpath" && integ.type != "direct")
+                unsupported(integ, "Integrator",
+                            "path, volpath, direct; bdpt, mlt, sppm, lightpath, simplepath and "
+                            "randomwalk render as path; or override with --integrator");
+            st.integrator.name = integ.type == "direct" ? "direct" : "path";
+            integ.params.get_string("lightsampler", "bvh");
+            if (integ.params.get_bool("regularize", false))
+                reject_unimplemented(integ, "Integrator", {"regularize"}, o_);
+        }
 
         // --- PixelFilter box | triangle | gaussian | mitchell -------------------------------------
         // float xradius, yradius (must be equal; defaults box 0.5, triangle 2, gaussian 1.5,

@@ -25,6 +25,9 @@ struct RenderSettings {
     float filter_radius = 1.5f;
     float filter_sigma = 0.5f;
     IntegratorOptions integrator;
+    /// The file's Integrator type when Tessera renders it with another estimator of the same
+    /// image ("bdpt" → path, …); empty otherwise. Recorded in the image header.
+    std::string integrator_substituted_from;
     bool spectral_film = false;  ///< Film "spectral": layout from nbuckets/lambdamin/lambdamax
     FilmLayout layout = FilmLayout::from_preset("s8v");
     /// pbrt-v4's imagingRatio = (shutterclose − shutteropen) · iso / 100, applied to radiance.
@@ -38,6 +41,9 @@ struct BuildOptions {
     WarningSink warnings;
     /// Parameters Tessera knows but does not implement become warnings instead of errors.
     bool lenient = false;
+    /// A --integrator flag: replaces the file's Integrator type before it is checked (so a
+    /// file naming an integrator Tessera lacks still renders with the flag's choice).
+    std::string integrator_override;
 };
 
 struct BuiltScene {

@@ -288,3 +288,25 @@ TEST(Furnace, WhiteCoatedDiffuseNeverGains) {
     // sphere covers (0.906 measured; the scene file explains the budget).
     EXPECT_GT(e.mean, 0.87) << "more loss than truncation at maxdepth 10 and the slab explain";
 }
+
+TEST(Analytic, FilmBorderEdgePixelsSeeBeyondTheFrame) {
+    // tests/golden/scenes/film-border.pbrt: an emitter of luminance 1 covers everything just left
+    // of the frame. The left column is the filter integral over the part of its support outside
+    // the image; the rest is exactly 0. Midpoint rule for the truncated Gaussian (r 1.5, σ 0.5).
+    const double sigma = 0.5, radius = 1.5;
+    auto g = [&](double d) { return std::exp(-d * d / (2 * sigma * sigma)); };
+    auto integral = [&](double a, double b) {
+        const int n = 100000;
+        double s = 0;
+        for (int i = 0; i < n; ++i) s += std::max(0.0, g(a + (i + 0.5) * (b - a) / n) - g(radius));
+        return s * (b - a) / n;
+    };
+    const double expected = integral(-radius, -0.5) / integral(-radius, radius);
+    EXPECT_NEAR(expected, 0.152921, 1e-6);
+    RenderCommandOptions o = scene("film-border.pbrt", 64);
+    o.crop = "0,0,1,16";
+    expect_within_3_sigma(over_seeds(o, 16), expected, "film border, left column");
+    o.crop = "1,0,16,16";
+    const RenderRun rest = render(o);
+    EXPECT_EQ(channel_mean(*rest.film, rest.film->layout().xyz_channel() + 1), 0.0);
+}

@@ -44,6 +44,27 @@ printf 'WorldBegin\nShape "torus"\n' > unsupported.pbrt
 "$tessera" render unsupported.pbrt 2> e4.err
 check "unsupported shape exits 2" test $? -eq 2
 check "unsupported shape names the directive" grep -q 'unsupported.pbrt:2:1: error: Shape "torus"' e4.err
+# Integrators: other estimators of the same image render with path (one warning, recorded in
+# the header); ambientocclusion/aov are refused naming --integrator; --integrator replaces the
+# file's choice before it is checked, even an unknown one.
+printf 'Integrator "bdpt" "integer maxdepth" [3] "bool visualizestrategies" false\nWorldBegin\nShape "sphere"\n' > bdpt.pbrt
+check "bdpt renders" "$tessera" render bdpt.pbrt --spp 1 --resolution 8x8 -o bdpt.exr 2> bdpt.err
+check "bdpt: one warning names the substitution" test "$(grep -c 'Integrator "bdpt" is rendered with Tessera.s "path"' bdpt.err)" = 1
+check "bdpt: no unused-parameter warning for its own parameters" bash -c "! grep -q 'not used' bdpt.err"
+check "bdpt: the header records the substitution" grep -aq 'bdpt -> path' bdpt.exr
+check "bdpt: the header keeps maxdepth" grep -aq 'path:maxdepth=3' bdpt.exr
+printf 'Integrator "ambientocclusion"\nWorldBegin\nShape "sphere"\n' > ao.pbrt
+"$tessera" render ao.pbrt --spp 1 --resolution 8x8 -o ao.exr 2> ao.err
+check "ambientocclusion exits 2" test $? -eq 2
+check "ambientocclusion is refused naming --integrator at file:line:col" grep -q 'ao.pbrt:1:1: error: Integrator "ambientocclusion".*--integrator' ao.err
+check "--integrator overrides a refused file integrator" "$tessera" render ao.pbrt --integrator path --spp 1 --resolution 8x8 -o ao.exr --quiet
+printf 'Integrator "frobnicate"\nWorldBegin\nShape "sphere"\n' > unknown-integrator.pbrt
+"$tessera" render unknown-integrator.pbrt --spp 1 --resolution 8x8 -o u.exr 2> e10.err
+check "an unknown integrator exits 2 naming it" grep -q 'Integrator "frobnicate" is not supported' e10.err
+check "--integrator direct overrides an unknown one" "$tessera" render unknown-integrator.pbrt --integrator direct --spp 1 --resolution 8x8 -o u.exr --quiet
+"$tessera" render unknown-integrator.pbrt --integrator nope --spp 1 --resolution 8x8 -o u.exr 2> e11.err
+check "a bad --integrator names the flag" grep -q -- '--integrator' e11.err
+
 printf 'WorldBegin\nShape "sphere" "float alpha" [0.5]\n' > alpha.pbrt
 "$tessera" render alpha.pbrt --quiet 2> e8.err
 check "alpha < 1 (cut-outs, not implemented) exits 2" test $? -eq 2

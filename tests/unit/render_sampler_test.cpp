@@ -24,6 +24,13 @@ namespace {
 
 constexpr int kWidth = 37;
 constexpr int kHeight = 29;
+// Pixels up to kPad outside the image are sampled too (the filter border, at most 2 here); the
+// per-pixel counters cover the image grown by kPad.
+constexpr int kPad = 4;
+constexpr size_t kPadded = size_t(kWidth + 2 * kPad) * (kHeight + 2 * kPad);
+// Sampled pixels of a full render with TestScene's filter (mitchell, radius 2: border 2).
+constexpr uint64_t kSampledPixels = uint64_t(kWidth + 4) * (kHeight + 4);
+size_t padded_index(int x, int y) { return size_t(y + kPad) * (kWidth + 2 * kPad) + size_t(x + kPad); }
 
 /// A pure, thread-safe stand-in for an integrator: a hash of (x, y, s) gives a jittered position
 /// inside the pixel, four wavelengths and a pseudo-random spectrum. Optionally poisons chosen
@@ -44,7 +51,7 @@ class HashSource : public SampleSource {
         out.aov = {rs.get(10u), rs.get(11u), rs.get(12u)};
         if (nan_at.count({x, y, s})) out.L[1] = std::numeric_limits<float>::quiet_NaN();
         if (throw_at && *throw_at == std::make_tuple(x, y, s)) throw std::runtime_error("boom");
-        if (counts) counts[size_t(y) * kWidth + size_t(x)].fetch_add(1, std::memory_order_relaxed);
+        if (counts) counts[padded_index(x, y)].fetch_add(1, std::memory_order_relaxed);
     }
 
     std::set<std::tuple<int, int, uint64_t>> nan_at;
@@ -64,17 +71,18 @@ struct TestScene {
     }
 };
 
-/// Serial reference: every pixel of the image renders samples [begin(x,y), end(x,y)) into one
-/// buffer covering the image plus the border, merged into a film of `region`. Shares no code
-/// with the samplers' windows, tiles, schedules or sample-pixel computation.
+/// Serial reference: every pixel of the image and of the filter border around it (pbrt-v4's
+/// film plane) renders samples [begin(x,y), end(x,y)) into one buffer covering the image plus
+/// the border, merged into a film of `region`. Shares no code with the samplers' windows,
+/// tiles, schedules or sample-pixel computation.
 Film reference(const TestScene& su, const SampleSource& src, const IntRect& region,
                const std::function<uint64_t(int, int)>& begin,
                const std::function<uint64_t(int, int)>& end) {
     Film film = su.film(region);
-    AccumBuffer buf(IntRect{0, 0, kWidth, kHeight}.expanded(su.splatter.border()),
-                    su.layout.channels());
-    for (int y = 0; y < kHeight; ++y) {
-        for (int x = 0; x < kWidth; ++x) {
+    const int b = su.splatter.border();
+    AccumBuffer buf(IntRect{0, 0, kWidth, kHeight}.expanded(b), su.layout.channels());
+    for (int y = -b; y < kHeight + b; ++y) {
+        for (int x = -b; x < kWidth + b; ++x) {
             for (uint64_t s = begin(x, y); s < end(x, y); ++s) {
                 FilmSample fs;
                 src.evaluate(x, y, s, fs);
@@ -151,10 +159,13 @@ TEST(SamplerGeometry, WindowsCoverTheAreaOnceInScanOrder) {
     for (int c : cover) EXPECT_EQ(c, 1);
 }
 
-TEST(SamplerGeometry, SamplePixelsAreRegionPlusBorderClippedToImage) {
+TEST(SamplerGeometry, SamplePixelsAreRegionPlusBorderClippedToImagePlusBorder) {
     const IntRect image{0, 0, kWidth, kHeight};
     EXPECT_EQ(sample_pixels_for({5, 4, 21, 17}, image, 2), (IntRect{3, 2, 23, 19}));
-    EXPECT_EQ(sample_pixels_for({1, 0, 37, 29}, image, 3), image);
+    // pbrt-v4's film plane: pixels within the filter border outside the image are sampled too.
+    EXPECT_EQ(sample_pixels_for({1, 0, kWidth, kHeight}, image, 3),
+              (IntRect{-2, -3, kWidth + 3, kHeight + 3}));
+    EXPECT_EQ(sample_pixels_for(image, image, 2), image.expanded(2));
     EXPECT_EQ(sample_pixels_for({10, 10, 11, 11}, image, 0), (IntRect{10, 10, 11, 11}));
     EXPECT_TRUE(sample_pixels_for({}, image, 2).empty());
 }
@@ -171,11 +182,11 @@ TEST(SamplerGeometry, StatsReportSplatterBorderTilesAndTileMemory) {
         EXPECT_EQ(st.border, b);
         EXPECT_EQ(st.tiles, tile_count(threads, mult));
         EXPECT_EQ(st.threads, threads);
-        EXPECT_EQ(st.windows, 5 * 4);  // 37×29 in 8-pixel windows
+        EXPECT_EQ(st.windows, 6 * 5);  // 37×29 + border 2 = 41×33 in 8-pixel windows
         const uint64_t one_tile = uint64_t(8 + 2 * b) * (8 + 2 * b) * su.layout.channels() * 8;
         EXPECT_GE(st.tile_bytes, uint64_t(st.tiles) * one_tile);
         EXPECT_LT(st.tile_bytes, 2 * uint64_t(st.tiles) * one_tile);
-        EXPECT_EQ(st.samples, uint64_t(kWidth) * kHeight);
+        EXPECT_EQ(st.samples, kSampledPixels);
     }
 }
 
@@ -192,7 +203,7 @@ TEST(ImageSampler, TiledFilmIsIdenticalAcrossThreadsTileSizesAndMultipliers) {
                     sampler.run(src, su.splatter, film, tiled(threads, tile, mult, 0, 6));
                 EXPECT_TRUE(same_sums(film, ref))
                     << "threads " << threads << " tile " << tile << " mult " << mult;
-                EXPECT_EQ(st.samples, uint64_t(kWidth) * kHeight * 6);
+                EXPECT_EQ(st.samples, kSampledPixels * 6);
                 EXPECT_EQ(st.dropped, 0u);
                 EXPECT_FALSE(st.stopped_early);
             }
@@ -210,7 +221,7 @@ TEST(ImageSampler, StochasticFilmEqualsTiledFilm) {
         ImageSampler sampler;
         const SamplerStats st = sampler.run(src, su.splatter, film, stochastic(threads, 0, 7));
         EXPECT_TRUE(same_sums(film, ref)) << "threads " << threads;
-        EXPECT_EQ(st.samples, uint64_t(kWidth) * kHeight * 7);
+        EXPECT_EQ(st.samples, kSampledPixels * 7);
         EXPECT_EQ(st.tiles, threads);
         EXPECT_EQ(st.sampler, "stochastic");
     }
@@ -310,17 +321,17 @@ TEST(ImageSampler, NonFiniteSamplesAreDroppedAndTheFirstReportedDeterministicall
 void check_whole_batches(const TestScene& su, const HashSource& counted, const SamplerStats& st,
                          const Film& film, int tile) {
     const auto windows = make_windows(st.sample_pixels, tile);
-    std::vector<uint64_t> per_pixel(size_t(kWidth) * kHeight, 0);
+    std::vector<uint64_t> per_pixel(kPadded, 0);
     uint64_t evaluated = 0;
     bool some_short = false;
     for (const IntRect& w : windows) {
         // A window may hold nothing yet (0 is a whole number of batches too).
-        const uint64_t n = counted.counts[size_t(w.y0) * kWidth + size_t(w.x0)].load();
+        const uint64_t n = counted.counts[padded_index(w.x0, w.y0)].load();
         for (int y = w.y0; y < w.y1; ++y) {
             for (int x = w.x0; x < w.x1; ++x) {
-                ASSERT_EQ(counted.counts[size_t(y) * kWidth + size_t(x)].load(), n)
+                ASSERT_EQ(counted.counts[padded_index(x, y)].load(), n)
                     << "pixel " << x << "," << y;
-                per_pixel[size_t(y) * kWidth + size_t(x)] = n;
+                per_pixel[padded_index(x, y)] = n;
             }
         }
         evaluated += n * uint64_t(w.width()) * uint64_t(w.height());
@@ -332,14 +343,14 @@ void check_whole_batches(const TestScene& su, const HashSource& counted, const S
     HashSource plain;
     const Film ref = reference(
         su, plain, film.region(), [](int, int) { return uint64_t(0); },
-        [&](int x, int y) { return per_pixel[size_t(y) * kWidth + size_t(x)]; });
+        [&](int x, int y) { return per_pixel[padded_index(x, y)]; });
     EXPECT_TRUE(same_sums(film, ref));
 }
 
 TEST(ImageSampler, WriteExitStopsEarlyWithWholeBatchesMerged) {
     TestScene su;
     HashSource src;
-    src.counts = std::make_unique<std::atomic<uint64_t>[]>(size_t(kWidth) * kHeight);
+    src.counts = std::make_unique<std::atomic<uint64_t>[]>(kPadded);
     Film film = su.film();
     ImageSampler sampler;
     int merged = 0, exits = 0;
@@ -358,14 +369,14 @@ TEST(ImageSampler, WriteExitStopsEarlyWithWholeBatchesMerged) {
     EXPECT_TRUE(st.stopped_early);
     EXPECT_EQ(exits, 1);
     EXPECT_EQ(exit_payload, "out.exr");
-    EXPECT_LT(st.samples, uint64_t(kWidth) * kHeight * 1000);
+    EXPECT_LT(st.samples, kSampledPixels * 1000);
     check_whole_batches(su, src, st, film, 8);
 }
 
 TEST(ImageSampler, UnlimitedTiledRenderStopsOnRequest) {
     TestScene su;
     HashSource src;
-    src.counts = std::make_unique<std::atomic<uint64_t>[]>(size_t(kWidth) * kHeight);
+    src.counts = std::make_unique<std::atomic<uint64_t>[]>(kPadded);
     Film film = su.film();
     ImageSampler sampler;
     SamplerOptions o = tiled(3, 16, 1.5, 0, 0);
@@ -374,12 +385,12 @@ TEST(ImageSampler, UnlimitedTiledRenderStopsOnRequest) {
     SamplerHooks hooks;
     hooks.on_progress = [&](uint64_t done, uint64_t total) {
         last_total = total;
-        if (done >= uint64_t(kWidth) * kHeight * 5) sampler.request(TaskType::kPoison);
+        if (done >= kSampledPixels * 5) sampler.request(TaskType::kPoison);
     };
     const SamplerStats st = sampler.run(src, su.splatter, film, o, hooks);
     EXPECT_EQ(last_total, 0u);  // unlimited: no total
     EXPECT_TRUE(st.stopped_early);
-    EXPECT_GE(st.samples, uint64_t(kWidth) * kHeight * 5);
+    EXPECT_GE(st.samples, kSampledPixels * 5);
     check_whole_batches(su, src, st, film, 16);
 }
 
@@ -392,7 +403,7 @@ TEST(ImageSampler, UnlimitedStochasticRenderStopsAfterWholeRounds) {
     o.unlimited = true;
     SamplerHooks hooks;
     hooks.on_progress = [&](uint64_t done, uint64_t) {
-        if (done >= uint64_t(kWidth) * kHeight * 4) sampler.request(TaskType::kWriteExit);
+        if (done >= kSampledPixels * 4) sampler.request(TaskType::kWriteExit);
     };
     const SamplerStats st = sampler.run(src, su.splatter, film, o, hooks);
     EXPECT_TRUE(st.stopped_early);
@@ -427,7 +438,7 @@ TEST(ImageSampler, RequestsReachTheWriteHook) {
     ASSERT_EQ(writes.size(), 2u);
     EXPECT_EQ(writes[0], std::make_pair(TaskType::kWriteSnapshot, std::string("early.exr")));
     EXPECT_EQ(writes[1], std::make_pair(TaskType::kWritePreview, std::string("preview.png")));
-    EXPECT_EQ(done, uint64_t(kWidth) * kHeight * 4);
+    EXPECT_EQ(done, kSampledPixels * 4);
     EXPECT_EQ(total, done);
     EXPECT_EQ(uint64_t(merged), st.merges);
     EXPECT_FALSE(st.stopped_early);
