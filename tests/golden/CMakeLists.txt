@@ -49,4 +49,5 @@ gtest_discover_tests(tessera_pov_tests PROPERTIES LABELS pov DISCOVERY_TIMEOUT 6
 add_test(NAME cli.control
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/control_test.sh $<TARGET_FILE:tessera>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/control)
-set_tests_properties(cli.control PROPERTIES LABELS golden TIMEOUT 120)
+# 300 s: it passes in ~40 s alone, but on 2 loaded cores a passing run took over 120 s.
+set_tests_properties(cli.control PROPERTIES LABELS golden TIMEOUT 300)
