@@ -1,9 +1,11 @@
-// Embree 3 device/scene lifecycle (device → geometry → commit → attach → release → commit scene)
-// and the user-geometry callbacks that route analytic shapes to our own intersectors.
+// Embree 3 device/scene lifecycle (device → geometry → commit → attach → release → commit scene),
+// the user-geometry callbacks that route analytic shapes to our own intersectors, and the alpha
+// cut-out filters (triangle filters; masked analytic intersectors that skip rejected hits).
 #include "geometry/embree_scene.h"
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
 #include <string>
 
 namespace tessera {
@@ -17,17 +19,19 @@ void error_callback(void*, RTCError code, const char* message) {
                       (message ? message : "(no message)"));
 }
 
-void bounds_callback(const RTCBoundsFunctionArguments* args) {
-    const auto* shape = static_cast<const AnalyticShape*>(args->geometryUserPtr);
+void write_bounds(const AnalyticShape& shape, RTCBounds* b) {
     Vec3f lo, hi;
-    shape->bounds(lo, hi);
-    RTCBounds* b = args->bounds_o;
+    shape.bounds(lo, hi);
     b->lower_x = lo.x;
     b->lower_y = lo.y;
     b->lower_z = lo.z;
     b->upper_x = hi.x;
     b->upper_y = hi.y;
     b->upper_z = hi.z;
+}
+
+void bounds_callback(const RTCBoundsFunctionArguments* args) {
+    write_bounds(*static_cast<const AnalyticShape*>(args->geometryUserPtr), args->bounds_o);
 }
 
 void intersect_callback(const RTCIntersectFunctionNArguments* args) {
@@ -57,6 +61,89 @@ void occluded_callback(const RTCOccludedFunctionNArguments* args) {
     if (shape->intersect(o, d, ray->tnear, ray->tfar, t)) ray->tfar = -kInfinity;
 }
 
+// --- alpha cut-outs -------------------------------------------------------------------------
+
+/// User data of a masked geometry (owned by EmbreeScene::Impl).
+struct MaskedMesh {
+    const TriangleMesh* mesh;
+    const AlphaMask* alpha;
+};
+struct MaskedShape {
+    const AnalyticShape* shape;
+    const AlphaMask* alpha;
+};
+
+/// Intersection and occlusion filter of a masked triangle mesh: evaluates α at the hit's surface
+/// point (barycentrics → the mesh's uv, pbrt-v4's default uv without one) and rejects the hit
+/// unless the mask accepts it. Embree may report one hit more than once (spatial splits, edges):
+/// the decision is a pure function of (ray, t), so the reports agree.
+void mesh_filter(const RTCFilterFunctionNArguments* args) {
+    const auto* mm = static_cast<const MaskedMesh*>(args->geometryUserPtr);
+    const unsigned n = args->N;
+    for (unsigned i = 0; i < n; ++i) {
+        if (args->valid[i] != -1) continue;
+        RTCRayN* ray = args->ray;
+        RTCHitN* hit = args->hit;
+        float a = mm->alpha->constant();
+        if (!mm->alpha->is_constant())
+            a = mm->alpha->eval(mm->mesh->surface_at(RTCHitN_primID(hit, n, i),
+                                                     RTCHitN_u(hit, n, i), RTCHitN_v(hit, n, i)));
+        const Vec3f o{RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)};
+        const Vec3f d{RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)};
+        if (!AlphaMask::accepts_hit(a, o, d, RTCRayN_tfar(ray, n, i))) args->valid[i] = 0;
+    }
+}
+
+/// Most surfaces a ray may cross on one analytic shape (quadrics and bilinear patches: 2); a
+/// bound so that a misbehaving intersector cannot loop.
+constexpr int kMaxShapeCrossings = 8;
+
+/// Nearest hit in (tmin, tmax) that the shape's mask accepts: a rejected hit lets the ray go on
+/// to the shape's next crossing (a sphere's far side).
+bool masked_shape_hit(const MaskedShape& ms, const Vec3f& o, const Vec3f& d, float tmin, float tmax,
+                      float& t) {
+    float lo = tmin;
+    for (int k = 0; k < kMaxShapeCrossings; ++k) {
+        if (!ms.shape->intersect(o, d, lo, tmax, t)) return false;
+        const float a = ms.alpha->is_constant() ? ms.alpha->constant()
+                                                : ms.alpha->eval(ms.shape->surface_at(o, d, t));
+        if (AlphaMask::accepts_hit(a, o, d, t)) return true;
+        lo = std::nextafter(t, kInfinity);  // strictly past the rejected crossing
+    }
+    return false;
+}
+
+void masked_bounds_callback(const RTCBoundsFunctionArguments* args) {
+    write_bounds(*static_cast<const MaskedShape*>(args->geometryUserPtr)->shape, args->bounds_o);
+}
+
+void masked_intersect_callback(const RTCIntersectFunctionNArguments* args) {
+    if (!args->valid[0]) return;
+    const auto* ms = static_cast<const MaskedShape*>(args->geometryUserPtr);
+    auto* rh = reinterpret_cast<RTCRayHit*>(args->rayhit);  // N == 1: rtcIntersect1 only
+    const Vec3f o{rh->ray.org_x, rh->ray.org_y, rh->ray.org_z};
+    const Vec3f d{rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+    float t;
+    if (!masked_shape_hit(*ms, o, d, rh->ray.tnear, rh->ray.tfar, t)) return;
+    rh->ray.tfar = t;
+    rh->hit.u = rh->hit.v = 0;
+    rh->hit.Ng_x = rh->hit.Ng_y = 0;
+    rh->hit.Ng_z = 1;
+    rh->hit.primID = args->primID;
+    rh->hit.geomID = args->geomID;
+    rh->hit.instID[0] = args->context->instID[0];
+}
+
+void masked_occluded_callback(const RTCOccludedFunctionNArguments* args) {
+    if (!args->valid[0]) return;
+    const auto* ms = static_cast<const MaskedShape*>(args->geometryUserPtr);
+    auto* ray = reinterpret_cast<RTCRay*>(args->ray);
+    const Vec3f o{ray->org_x, ray->org_y, ray->org_z};
+    const Vec3f d{ray->dir_x, ray->dir_y, ray->dir_z};
+    float t;
+    if (masked_shape_hit(*ms, o, d, ray->tnear, ray->tfar, t)) ray->tfar = -kInfinity;
+}
+
 RTCRay to_rtc(const Ray& r) {
     RTCRay ray{};
     ray.org_x = r.o.x;
@@ -79,6 +166,8 @@ struct EmbreeScene::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::vector<RTCScene> prototypes;
+    std::vector<std::unique_ptr<MaskedMesh>> masked_meshes;
+    std::vector<std::unique_ptr<MaskedShape>> masked_shapes;
     RTCScene target(int prototype) const {
         return prototype < 0 ? scene : prototypes.at(size_t(prototype));
     }
@@ -101,7 +190,7 @@ EmbreeScene::~EmbreeScene() {
     if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh, int prototype) {
+uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh, int prototype, const AlphaMask* alpha) {
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Embree-allocated buffers are padded as Embree requires for its 16-byte vertex loads.
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
@@ -115,19 +204,39 @@ uint32_t EmbreeScene::add_mesh(const TriangleMesh& mesh, int prototype) {
     auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangle_count()));
     std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
+    if (alpha) {
+        if (!rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED)) {
+            rtcReleaseGeometry(g);
+            throw EmbreeError("Embree lacks filter functions, which alpha cut-outs need");
+        }
+        impl_->masked_meshes.push_back(std::make_unique<MaskedMesh>(MaskedMesh{&mesh, alpha}));
+        rtcSetGeometryUserData(g, impl_->masked_meshes.back().get());
+        rtcSetGeometryIntersectFilterFunction(g, mesh_filter);
+        rtcSetGeometryOccludedFilterFunction(g, mesh_filter);
+    }
     rtcCommitGeometry(g);
     const uint32_t id = rtcAttachGeometry(impl_->target(prototype), g);
     rtcReleaseGeometry(g);
     return id;
 }
 
-uint32_t EmbreeScene::add_analytic(const AnalyticShape* shape, int prototype) {
+uint32_t EmbreeScene::add_analytic(const AnalyticShape* shape, int prototype,
+                                   const AlphaMask* alpha) {
     RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, 1);
-    rtcSetGeometryUserData(g, const_cast<AnalyticShape*>(shape));
-    rtcSetGeometryBoundsFunction(g, bounds_callback, nullptr);
-    rtcSetGeometryIntersectFunction(g, intersect_callback);
-    rtcSetGeometryOccludedFunction(g, occluded_callback);
+    // The user data is the shape, or its masked wrapper (with the mask-aware callbacks).
+    if (alpha) {
+        impl_->masked_shapes.push_back(std::make_unique<MaskedShape>(MaskedShape{shape, alpha}));
+        rtcSetGeometryUserData(g, impl_->masked_shapes.back().get());
+        rtcSetGeometryBoundsFunction(g, masked_bounds_callback, nullptr);
+        rtcSetGeometryIntersectFunction(g, masked_intersect_callback);
+        rtcSetGeometryOccludedFunction(g, masked_occluded_callback);
+    } else {
+        rtcSetGeometryUserData(g, const_cast<AnalyticShape*>(shape));
+        rtcSetGeometryBoundsFunction(g, bounds_callback, nullptr);
+        rtcSetGeometryIntersectFunction(g, intersect_callback);
+        rtcSetGeometryOccludedFunction(g, occluded_callback);
+    }
     rtcCommitGeometry(g);
     const uint32_t id = rtcAttachGeometry(impl_->target(prototype), g);
     rtcReleaseGeometry(g);

@@ -1,6 +1,8 @@
 // The one bridge to Embree 3: owns the device and the scene, registers triangle meshes and
 // analytic shapes (user geometry with our intersectors), and answers closest-hit and shadow
-// queries. Embree errors become tessera::EmbreeError carrying Embree's message.
+// queries. Alpha cut-outs: a triangle geometry with a mask gets Embree intersection/occlusion
+// filters; a masked analytic shape gets intersectors that skip rejected hits and look further
+// along the ray. Opaque geometry has neither. Embree errors become tessera::EmbreeError.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "geometry/alpha_mask.h"
 #include "geometry/shape.h"
 #include "geometry/triangle_mesh.h"
 
@@ -35,9 +38,14 @@ public:
 
     /// Adds a mesh to the top-level scene (prototype -1) or to a prototype (create_prototype);
     /// returns its geometry id within that scene. The data is copied into Embree's buffers.
-    uint32_t add_mesh(const TriangleMesh& mesh, int prototype = -1);
-    /// The shape must outlive this scene.
-    uint32_t add_analytic(const AnalyticShape* shape, int prototype = -1);
+    /// With `alpha`, every query (intersect and occluded) sees a hit only where the mask accepts
+    /// it (α at the hit's surface point, the decision hashed from the ray and t); the mesh and
+    /// the mask must then outlive this scene. nullptr: opaque, no filter.
+    uint32_t add_mesh(const TriangleMesh& mesh, int prototype = -1,
+                      const AlphaMask* alpha = nullptr);
+    /// The shape (and the mask, when given: as for add_mesh) must outlive this scene.
+    uint32_t add_analytic(const AnalyticShape* shape, int prototype = -1,
+                          const AlphaMask* alpha = nullptr);
     /// A separate BVH for an object definition, instanced with add_instance (Embree instances:
     /// the prototype's geometry is stored once however many instances there are).
     int create_prototype();

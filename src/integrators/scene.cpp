@@ -7,7 +7,9 @@ namespace tessera {
 
 void Scene::add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr emission,
                      bool two_sided, const std::string& name,
-                     const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle) {
+                     const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle,
+                     AlphaMaskPtr alpha) {
+    if (alpha) alpha_masks_.push_back(alpha);
     meshes_.push_back(std::make_unique<TriangleMesh>(std::move(mesh)));
     const TriangleMesh* m = meshes_.back().get();
     Geometry g;
@@ -19,20 +21,22 @@ void Scene::add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr em
             light_shapes_.push_back(std::make_unique<TriangleShape>(m, t));
             auto light = std::make_shared<DiffuseAreaLight>(
                 light_shapes_.back().get(), emission_for_triangle ? emission_for_triangle(t) : emission,
-                two_sided);
+                two_sided, alpha);
             g.lights.push_back(light.get());
             add_light(light);
         }
     }
     triangles_ += m->triangle_count();
     instanced_triangles_ += m->triangle_count();
-    const uint32_t id = accel_.add_mesh(*m);
+    const uint32_t id = accel_.add_mesh(*m, -1, alpha.get());
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id] = std::move(g);
 }
 
 void Scene::add_shape(std::unique_ptr<AnalyticShape> shape, const Material* material,
-                      SpectrumPtr emission, bool two_sided, const std::string& name) {
+                      SpectrumPtr emission, bool two_sided, const std::string& name,
+                      AlphaMaskPtr alpha) {
+    if (alpha) alpha_masks_.push_back(alpha);
     shapes_.push_back(std::move(shape));
     const AnalyticShape* s = shapes_.back().get();
     Geometry g;
@@ -40,11 +44,11 @@ void Scene::add_shape(std::unique_ptr<AnalyticShape> shape, const Material* mate
     g.material = material;
     g.name = name;
     if (emission) {
-        auto light = std::make_shared<DiffuseAreaLight>(s, emission, two_sided);
+        auto light = std::make_shared<DiffuseAreaLight>(s, emission, two_sided, alpha);
         g.lights.push_back(light.get());
         add_light(light);
     }
-    const uint32_t id = accel_.add_analytic(s);
+    const uint32_t id = accel_.add_analytic(s, -1, alpha.get());
     if (geometries_.size() <= id) geometries_.resize(id + 1);
     geometries_[id] = std::move(g);
 }
@@ -57,27 +61,30 @@ int Scene::create_prototype() {
 }
 
 void Scene::add_prototype_mesh(int prototype, TriangleMesh mesh, const Material* material,
-                               const std::string& name) {
+                               const std::string& name, AlphaMaskPtr alpha) {
+    if (alpha) alpha_masks_.push_back(alpha);
     meshes_.push_back(std::make_unique<TriangleMesh>(std::move(mesh)));
     Geometry g;
     g.mesh = meshes_.back().get();
     g.material = material;
     g.name = name;
     triangles_ += g.mesh->triangle_count();
-    const uint32_t id = accel_.add_mesh(*g.mesh, prototype);
+    const uint32_t id = accel_.add_mesh(*g.mesh, prototype, alpha.get());
     auto& geoms = prototypes_.at(size_t(prototype));
     if (geoms.size() <= id) geoms.resize(id + 1);
     geoms[id] = std::move(g);
 }
 
 void Scene::add_prototype_shape(int prototype, std::unique_ptr<AnalyticShape> shape,
-                                const Material* material, const std::string& name) {
+                                const Material* material, const std::string& name,
+                                AlphaMaskPtr alpha) {
+    if (alpha) alpha_masks_.push_back(alpha);
     shapes_.push_back(std::move(shape));
     Geometry g;
     g.shape = shapes_.back().get();
     g.material = material;
     g.name = name;
-    const uint32_t id = accel_.add_analytic(g.shape, prototype);
+    const uint32_t id = accel_.add_analytic(g.shape, prototype, alpha.get());
     auto& geoms = prototypes_.at(size_t(prototype));
     if (geoms.size() <= id) geoms.resize(id + 1);
     geoms[id] = std::move(g);

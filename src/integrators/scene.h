@@ -45,18 +45,23 @@ public:
     /// Adds a mesh; per-triangle area lights are created when `emission` is set.
     /// `emission_for_triangle`, when given, supplies each triangle's own emission instead
     /// (pbrt-v4's `power` normalises every triangle of an emissive mesh separately).
+    /// `alpha` (every add_*): the shape's cut-out mask, which rays and its area lights honour
+    /// (geometry/alpha_mask.h); nullptr for an opaque shape.
     void add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr emission,
                   bool two_sided, const std::string& name,
-                  const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle = {});
+                  const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle = {},
+                  AlphaMaskPtr alpha = nullptr);
     void add_shape(std::unique_ptr<AnalyticShape> shape, const Material* material,
-                   SpectrumPtr emission, bool two_sided, const std::string& name);
+                   SpectrumPtr emission, bool two_sided, const std::string& name,
+                   AlphaMaskPtr alpha = nullptr);
     /// Object instancing: geometry added with a prototype index lives in that prototype's BVH
     /// (in instance space); add_instance places it. Prototypes cannot hold emitters.
     int create_prototype();
     void add_prototype_mesh(int prototype, TriangleMesh mesh, const Material* material,
-                            const std::string& name);
+                            const std::string& name, AlphaMaskPtr alpha = nullptr);
     void add_prototype_shape(int prototype, std::unique_ptr<AnalyticShape> shape,
-                             const Material* material, const std::string& name);
+                             const Material* material, const std::string& name,
+                             AlphaMaskPtr alpha = nullptr);
     void add_instance(int prototype, const Transform& world_from_instance);
     const Material* add_material(MaterialPtr m);
     void add_light(LightPtr light);
@@ -91,6 +96,7 @@ private:
     std::vector<std::unique_ptr<TriangleMesh>> meshes_;
     std::vector<std::unique_ptr<AnalyticShape>> shapes_;
     std::vector<std::unique_ptr<Shape>> light_shapes_;
+    std::vector<AlphaMaskPtr> alpha_masks_;  ///< kept alive for the Embree filters
     std::vector<MaterialPtr> materials_;
     std::vector<LightPtr> lights_;
     std::vector<const Light*> all_lights_;

@@ -83,12 +83,17 @@ float DistantLight::power() const {
     return kPi * scene_radius_ * scene_radius_ * spectrum_mean(*irradiance_);
 }
 
-DiffuseAreaLight::DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided)
-    : shape_(shape), radiance_(std::move(radiance)), two_sided_(two_sided) {}
+DiffuseAreaLight::DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided,
+                                   AlphaMaskPtr alpha)
+    : shape_(shape), radiance_(std::move(radiance)), two_sided_(two_sided) {
+    invisible_ = alpha && alpha->cuts_everything();
+    if (!invisible_) alpha_ = std::move(alpha);
+}
 
 SampledSpectrum DiffuseAreaLight::L(const SurfacePoint& sp, const Vec3f& w,
                                     const SampledWavelengths& wl) const {
     if (!two_sided_ && dot(sp.ng, w) < 0) return SampledSpectrum(0.0f);
+    if (alpha_ && !alpha_->emits_at(sp)) return SampledSpectrum(0.0f);
     return radiance_->sample(wl);
 }
 
@@ -103,7 +108,7 @@ bool DiffuseAreaLight::sample_li(const Vec3f& ref, float u0, float u1,
     out.p_light = ss.sp.p;
     out.L = L(ss.sp, -out.wi, wl);
     out.pdf = ss.pdf;
-    out.delta = false;
+    out.delta = invisible_;  // never hit by a ray, so BSDF sampling cannot share the estimate
     return !out.L.is_black();
 }
 

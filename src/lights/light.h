@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "geometry/alpha_mask.h"
 #include "geometry/shape.h"
 #include "spectral/spectrum.h"
 
@@ -92,16 +93,21 @@ private:
 
 /// Diffuse area light on one shape (pbrt-v4 makes one per triangle of an emissive mesh).
 /// One-sided (emits on the side of the shape's geometric normal) unless two_sided.
+/// On an alpha-masked shape (pbrt-v4): no emission where the mask cuts the point out (α ≤ 0, or
+/// with probability 1 − α by a hash of the point), so light samples there carry nothing; power
+/// ignores the mask. A constant α ≤ 0 instead makes an invisible emitter: rays never hit it, so
+/// it emits everywhere and its samples are flagged delta (light sampling alone, no MIS).
 class DiffuseAreaLight final : public Light {
 public:
-    /// radiance: the final Le(λ) in W·m⁻²·sr⁻¹·nm⁻¹.
-    DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided);
+    /// radiance: the final Le(λ) in W·m⁻²·sr⁻¹·nm⁻¹. alpha: the shape's mask (nullptr: opaque).
+    DiffuseAreaLight(const Shape* shape, SpectrumPtr radiance, bool two_sided,
+                     AlphaMaskPtr alpha = nullptr);
     /// Emitted radiance at sp towards direction w (unit, pointing away from the light).
     SampledSpectrum L(const SurfacePoint& sp, const Vec3f& w, const SampledWavelengths& wl) const;
     bool sample_li(const Vec3f& ref, float u0, float u1, const SampledWavelengths& wl,
                    LightSample& out) const override;
     float pdf_li(const Vec3f& ref, const SurfacePoint& on) const override;
-    bool is_delta() const override { return false; }
+    bool is_delta() const override { return invisible_; }
     float power() const override;
     std::string name() const override { return "diffuse area"; }
 
@@ -109,6 +115,8 @@ private:
     const Shape* shape_;
     SpectrumPtr radiance_;
     bool two_sided_;
+    AlphaMaskPtr alpha_;      ///< nullptr when opaque or invisible
+    bool invisible_ = false;  ///< constant α ≤ 0
 };
 
 /// Mean of a spectrum over [kLambdaMin, kLambdaMax] at 1 nm (for power estimates).

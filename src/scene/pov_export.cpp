@@ -261,6 +261,8 @@ class Exporter {
         const std::string tex = material(s);
         const std::string mat = pov_matrix(m);
         const std::string& t = s.type;
+        if (p.has("alpha") && (p.type_of("alpha") == "texture" || p.get_float("alpha", 1) < 1))
+            warn("Shape \"" + t + "\": alpha cut-out exported as opaque");
         if (t == "sphere") {
             const double r = p.get_float("radius", 1);
             const double zmin = p.get_float("zmin", float(-r)),

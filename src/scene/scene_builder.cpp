@@ -6,7 +6,9 @@
 #include <map>
 #include <set>
 
+#include "geometry/alpha_mask.h"
 #include "materials/diffuse.h"
+#include "materials/microfacet.h"
 #include "scene/material_factory.h"
 #include "scene/shape_factory.h"
 #include "film/exr_io.h"
@@ -336,6 +338,38 @@ private:
         return std::make_shared<ScaledSpectrum>(e.Le, k);
     }
 
+    // --- Shape parameter "alpha", every shape type (inside object instances too):
+    // float|texture alpha (1): pbrt-v4's cut-outs. α is evaluated at each hit (the shape's own
+    // uv and point; instance space inside instances): α ≥ 1 hits, α ≤ 0 is invisible to every
+    // ray (camera, indirect, shadow), 0 < α < 1 is hit with probability α, decided by a hash of
+    // the ray and the hit (never the sample stream), so renders stay bit-reproducible. A texture
+    // must be a float texture. On an area light the emission is masked too (see
+    // DiffuseAreaLight); a constant α = 0 there makes an invisible emitter.
+    /// The shape's mask; nullptr when opaque (absent, a constant ≥ 1, or a constant texture ≥ 1).
+    AlphaMaskPtr alpha_mask(const ShapeEntity& s) {
+        const Param* a = s.params.find("alpha");
+        if (!a) return nullptr;
+        float constant = 1;
+        if (a->type == "texture") {
+            const std::string name = s.params.get_texture("alpha");
+            if (!desc_.float_textures.count(name))
+                s.params.fail(*a, "no float texture named \"" + name + "\"" +
+                                      (desc_.spectrum_textures.count(name)
+                                           ? " (\"" + name + "\" is a spectrum texture; alpha "
+                                             "needs a float texture)"
+                                           : std::string()));
+            const SpectrumTexturePtr tex = lookup_texture(name, a->loc, TextureKind::kFloat);
+            const auto* c = dynamic_cast<const ConstantSpectrumTexture*>(tex.get());
+            if (!c || !c->spectrum()->is_constant())
+                return std::make_shared<AlphaMask>(
+                    [tex](const SurfacePoint& sp) { return eval_float_texture(*tex, sp); });
+            constant = eval_float_texture(*tex, SurfacePoint{});
+        } else {
+            constant = s.params.get_float("alpha", 1);
+        }
+        return constant < 1 ? std::make_shared<AlphaMask>(constant) : nullptr;
+    }
+
     /// Adds a shape to the top-level scene, or to prototype `proto` (>= 0) in instance space.
     void add_shape(ShapeEntity& s, const Transform& instance, int proto = -1) {
         const Transform to_world = instance * s.world_from_object;
@@ -343,21 +377,17 @@ private:
         const auto em = emission(s);
         const std::string name = s.type + " @" + s.loc.to_string();
         const bool reverse = s.reverse_orientation;
-        // "alpha" (pbrt-v4's stochastic cut-outs): only the default, an opaque 1, is honoured;
-        // anything else would render a silently wrong (opaque) surface, so it is refused.
-        if (const Param* a = s.params.find("alpha");
-            a && !(a->type == "float" && s.params.get_float("alpha", 1) == 1))
-            reject_unimplemented(s, "Shape", {"alpha"}, o_);
+        const AlphaMaskPtr alpha = alpha_mask(s);
         // Analytic shapes and bilinear patches: see scene/shape_factory.cpp for every type and
         // parameter. `power` normalises each shape (each patch) by its own area, as pbrt-v4.
         const auto add_analytic = [&](std::unique_ptr<AnalyticShape> shape) {
             if (proto >= 0) {
-                scene_->add_prototype_shape(proto, std::move(shape), mat, name);
+                scene_->add_prototype_shape(proto, std::move(shape), mat, name, alpha);
                 return;
             }
             SpectrumPtr le;
             if (em) le = power_scaled(*em, shape->area());
-            scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name);
+            scene_->add_shape(std::move(shape), mat, le, em ? em->two_sided : false, name, alpha);
         };
         if (is_analytic_shape_type(s.type)) {
             add_analytic(make_analytic_shape(s.type, s.params, to_world, reverse));
@@ -395,7 +425,7 @@ private:
                 throw SceneError(s.loc, "Shape \"" + s.type + "\": " + e.what());
             }
             if (proto >= 0) {
-                scene_->add_prototype_mesh(proto, std::move(mesh), mat, name);
+                scene_->add_prototype_mesh(proto, std::move(mesh), mat, name, alpha);
                 return;
             }
             std::function<SpectrumPtr(uint32_t)> per_tri;
@@ -406,7 +436,7 @@ private:
                 per_tri = [this, e, areas](uint32_t t) { return power_scaled(e, areas[t]); };
             }
             scene_->add_mesh(std::move(mesh), mat, em ? em->Le : nullptr, em ? em->two_sided : false,
-                             name, per_tri);
+                             name, per_tri, alpha);
         } else {
             unsupported(s, "Shape", "sphere, disk, cylinder, cone, paraboloid, hyperboloid, bilinearmesh, trianglemesh, plymesh");
         }

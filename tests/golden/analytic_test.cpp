@@ -310,3 +310,29 @@ TEST(Analytic, FilmBorderEdgePixelsSeeBeyondTheFrame) {
     const RenderRun rest = render(o);
     EXPECT_EQ(channel_mean(*rest.film, rest.film->layout().xyz_channel() + 1), 0.0);
 }
+
+// Alpha cut-outs (pbrt-v4 "alpha"; derivations in tests/golden/scenes/alpha-*.pbrt).
+TEST(Alpha, BlackPlaneWithAlpha03TransmitsSeventyPercentOfAnEmitter) {
+    expect_within_3_sigma(over_seeds(scene("alpha-transmission.pbrt", 16), 16), 0.7,
+                          "alpha 0.3 black plane before an emitter");
+}
+
+TEST(Alpha, LitPlaneWithAlpha03AddsThirtyPercentOfItsReflection) {
+    // 0.7 of the sky through the holes plus 0.3 of the plane's own ρ·1 = 0.5.
+    expect_within_3_sigma(over_seeds(scene("alpha-sky.pbrt", 16), 16), 0.7 + 0.3 * 0.5,
+                          "alpha 0.3 diffuse plane under a sky");
+}
+
+TEST(Alpha, InvisibleEmitterStillLightsThePlane) {
+    // An α = 0 disk light (R 2, h 1) over a ρ = ½ plane, seen through: ρ·E/π at the centre
+    // pixel, 0.5 · R²/(h² + R²) = 0.4 less 3.7e-6 for the pixel's footprint.
+    RenderCommandOptions o = scene("alpha-invisible-emitter.pbrt", 2048);
+    o.pixel = "16,16";
+    expect_within_3_sigma(over_seeds(o, 16), 0.3999963, "invisible (alpha 0) disk emitter");
+}
+
+TEST(Alpha, HalfTransparentEmitterAppearsAlphaSquaredBright) {
+    // pbrt-v4 masks the hit (hash of the ray) and the emission (hash of the point): 0.5².
+    expect_within_3_sigma(over_seeds(scene("alpha-emitter.pbrt", 16), 16), 0.25,
+                          "alpha 0.5 emitter seen directly");
+}

@@ -65,12 +65,20 @@ check "--integrator direct overrides an unknown one" "$tessera" render unknown-i
 "$tessera" render unknown-integrator.pbrt --integrator nope --spp 1 --resolution 8x8 -o u.exr 2> e11.err
 check "a bad --integrator names the flag" grep -q -- '--integrator' e11.err
 
+# Alpha cut-outs: a constant and a float texture render; a missing or spectrum texture is a
+# located error.
 printf 'WorldBegin\nShape "sphere" "float alpha" [0.5]\n' > alpha.pbrt
-"$tessera" render alpha.pbrt --quiet 2> e8.err
-check "alpha < 1 (cut-outs, not implemented) exits 2" test $? -eq 2
-check "alpha < 1 names the parameter" grep -q 'alpha.pbrt:2:16: error: Shape "sphere": parameter "float alpha" is not implemented' e8.err
-printf 'WorldBegin\nShape "sphere" "float alpha" [1]\n' > alpha1.pbrt
-check "alpha 1 (opaque, the default) is accepted" "$tessera" render alpha1.pbrt --quiet --spp 1 --resolution 4x4 -o alpha1.exr
+check "float alpha 0.5 renders" "$tessera" render alpha.pbrt --quiet --spp 2 --resolution 8x8 -o alpha.exr
+printf 'WorldBegin\nTexture "c" "float" "checkerboard"\nShape "sphere" "texture alpha" "c"\n' > alphatex.pbrt
+check "texture alpha renders" "$tessera" render alphatex.pbrt --quiet --spp 2 --resolution 8x8 -o alphatex.exr
+printf 'WorldBegin\nShape "sphere" "texture alpha" "nope"\n' > alphamiss.pbrt
+"$tessera" render alphamiss.pbrt --quiet 2> e8.err
+check "texture alpha naming no texture exits 2" test $? -eq 2
+check "missing alpha texture names file:line:col and the parameter" grep -q 'alphamiss.pbrt:2:16: error: Shape "sphere": parameter "texture alpha": no float texture named "nope"' e8.err
+printf 'WorldBegin\nTexture "s" "spectrum" "checkerboard"\nShape "sphere" "texture alpha" "s"\n' > alphaspec.pbrt
+"$tessera" render alphaspec.pbrt --quiet 2> e9.err
+check "texture alpha naming a spectrum texture exits 2" test $? -eq 2
+check "spectrum alpha texture is a located error" grep -q 'alphaspec.pbrt:3:16: error: .*is a spectrum texture' e9.err
 "$tessera" render does-not-exist.pbrt 2> e5.err
 check "missing scene exits 2" test $? -eq 2
 "$tessera" render "$scene" --threads 0 2> e6.err

@@ -1,6 +1,7 @@
 // The determinism claim on real scenes: the film is bitwise identical across thread counts, tile
 // sizes, tile multipliers, both samplers and repeated runs; crops and single pixels reproduce the
-// full render's pixels; sample ranges merge exactly; constant scenes read back exactly constant.
+// full render's pixels; sample ranges merge exactly; constant scenes read back exactly constant;
+// alpha cut-outs decide alike whatever the threads and tiles.
 #include <gtest/gtest.h>
 
 #include "film/exr_io.h"
@@ -167,4 +168,27 @@ TEST(CornellBox, RedWallLeftGreenWallRight) {
         }
     EXPECT_GT(left_r, 2 * left_g);
     EXPECT_GT(right_g, 1.3 * right_r);  // the reddish lamp lifts R on the green wall
+}
+
+TEST(Determinism, AlphaCutoutsIndependentOfThreadsAndTiles) {
+    // Every cut-out decision (textured, constant, instanced, on an emitter) hashes the ray or the
+    // point, never a per-thread state: one hash for 1 and 2 threads and tile sizes 32 and 8.
+    auto alpha = [](int threads, int tile) {
+        RenderCommandOptions o;
+        o.scene = source_path("tests/golden/scenes/alpha-cutouts.pbrt");
+        o.spp = 3;
+        o.seed = 5;
+        o.spectrum = "s8v";
+        o.threads = threads;
+        o.tile_size = tile;
+        return o;
+    };
+    const RenderRun ref = render(alpha(1, 32));
+    const std::string ref_hash = film_hash_hex(*ref.film);
+    const std::pair<int, int> configs[] = {{2, 32}, {1, 8}, {2, 8}};
+    for (const auto& [threads, tile] : configs) {
+        const RenderRun r = render(alpha(threads, tile));
+        EXPECT_EQ(film_hash_hex(*r.film), ref_hash) << threads << " threads, tile " << tile;
+        EXPECT_EQ(r.film->accum().data(), ref.film->accum().data());
+    }
 }
