@@ -174,7 +174,13 @@ struct EmbreeScene::Impl {
 };
 
 EmbreeScene::EmbreeScene() : impl_(std::make_unique<Impl>()) {
-    impl_->device = rtcNewDevice(nullptr);
+    // Embree picks its kernels by the CPU it runs on, and its SSE, AVX2 and AVX-512 kernels round
+    // differently (measured: the Cornell box CI render hashes bafe2c… with isa=sse4.2 and b445dd…
+    // with avx2 on the same machine, and the references recorded on an AVX-512 machine hash
+    // 5a82be…). Capping the ISA at AVX2 makes every render bit-identical on every x86-64 CPU
+    // that has AVX2 (all current servers and desktops, AVX-512 ones included); a CPU without it
+    // gets Embree's older kernels and, for meshes, other last bits.
+    impl_->device = rtcNewDevice("max_isa=avx2");
     if (!impl_->device)
         throw EmbreeError("Embree error " + std::to_string(int(rtcGetDeviceError(nullptr))) +
                           ": cannot create device");
