@@ -45,11 +45,44 @@ tessera_embed_tables(${CMAKE_BINARY_DIR}/generated/tessera_tables.inc
     metal_ag ${CMAKE_SOURCE_DIR}/data/optics/metal_Ag_eta_k.csv
     metal_al ${CMAKE_SOURCE_DIR}/data/optics/metal_Al_eta_k.csv
     metal_au ${CMAKE_SOURCE_DIR}/data/optics/metal_Au_eta_k.csv
-    metal_cu ${CMAKE_SOURCE_DIR}/data/optics/metal_Cu_eta_k.csv)
+    metal_cu ${CMAKE_SOURCE_DIR}/data/optics/metal_Cu_eta_k.csv
+    illum_aces_d60 ${CMAKE_SOURCE_DIR}/data/color/illum_aces_d60.csv)
+
+# RGB → spectrum coefficient tables of the four colour spaces (pbrt-v4's Jakob–Hanika tables,
+# 9.4 MB each), generated at build time (11–24 s of CPU each; see the generator's header) and
+# embedded by src/spectral/rgb_spectrum_table.cpp. The generator does not link tessera_options:
+# sanitizer build directories run it optimised and uninstrumented.
+add_executable(make_rgb_spectrum_table ${CMAKE_SOURCE_DIR}/tools/make_rgb_spectrum_table.cpp)
+target_compile_options(make_rgb_spectrum_table PRIVATE -O3 -ffp-contract=off -fno-math-errno)
+target_link_libraries(make_rgb_spectrum_table PRIVATE Threads::Threads)
+set(TESSERA_RGB_TABLE_DIR ${CMAKE_BINARY_DIR}/generated/rgb_spectrum)
+set(TESSERA_RGB_TABLE_INPUTS ${CMAKE_SOURCE_DIR}/data/color/rgb2spec_spaces.csv
+    ${CMAKE_SOURCE_DIR}/data/cie/CIE_xyz_1931_2deg.csv ${CMAKE_SOURCE_DIR}/data/cie/CIE_std_illum_D65.csv
+    ${CMAKE_SOURCE_DIR}/data/color/rgb2spec_aces_d60.csv)
+set(TESSERA_RGB_TABLES "")
+foreach(space srgb dci-p3 rec2020 aces2065-1)
+    set(out ${TESSERA_RGB_TABLE_DIR}/${space}.bin)
+    # arguments: spaces.csv <space> cmf.csv d65.csv aces_d60.csv <out>
+    set(inputs ${TESSERA_RGB_TABLE_INPUTS})
+    list(INSERT inputs 1 ${space})
+    add_custom_command(OUTPUT ${out} ${out}.inc
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${TESSERA_RGB_TABLE_DIR}
+        COMMAND make_rgb_spectrum_table ${inputs} ${out}
+        DEPENDS make_rgb_spectrum_table ${TESSERA_RGB_TABLE_INPUTS}
+        COMMENT "Generating the ${space} RGB-to-spectrum table"
+        VERBATIM)
+    list(APPEND TESSERA_RGB_TABLES ${out} ${out}.inc)
+endforeach()
+# -ffp-contract=off: the lookup's exact float fused multiply-add emulation needs uncontracted
+# double arithmetic.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/spectral/rgb_spectrum_table.cpp PROPERTIES
+    OBJECT_DEPENDS "${TESSERA_RGB_TABLES}" COMPILE_OPTIONS -ffp-contract=off
+    COMPILE_DEFINITIONS "TESSERA_RGB_TABLE_DIR=\"${TESSERA_RGB_TABLE_DIR}\"")
 
 file(GLOB_RECURSE TESSERA_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER TESSERA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
-add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/tessera_tables.inc)
+add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/tessera_tables.inc
+    ${TESSERA_RGB_TABLES})
 target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR

@@ -1,10 +1,9 @@
-// Image environment light: equal-area octahedral lookups, texel spectra via the sigmoid fit on a
-// quantised chromaticity palette, and piecewise-constant importance sampling.
+// Image environment light: equal-area octahedral lookups, texel spectra through the sRGB
+// RGB → spectrum table, and piecewise-constant importance sampling.
 #include "lights/image_infinite_light.h"
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "spectral/rgb_spectrum.h"
 
@@ -54,30 +53,18 @@ Vec2f equal_area_sphere_to_square(const Vec3f& d) {
 
 ImageInfiniteLight::ImageInfiniteLight(std::vector<std::array<float, 3>> rgb, int n, float scale,
                                        const Transform& world_from_light, float scene_radius)
-    : n_(n), world_from_light_(world_from_light), light_from_world_(world_from_light.inverse()) {
-    // Texel spectra: RGBIlluminantSpectrum(rgb) = 2m · ρ_{rgb/2m} · D65n. The chromaticity
-    // rgb/m is quantised to 1/128 steps so that a map needs at most a few thousand fits.
-    std::map<std::array<int, 3>, int> palette;
+    : n_(n),
+      scale_(scale),
+      world_from_light_(world_from_light),
+      light_from_world_(world_from_light.inverse()) {
+    // Texel emission: pbrt-v4's RGBIlluminantSpectrum(max(rgb, 0)) in sRGB (the image's colour
+    // space), looked up per evaluation: 2m · ρ_{rgb/2m} · D65n, times scale.
     texels_.resize(size_t(n) * n);
     std::vector<float> lum(size_t(n) * n);
     for (size_t i = 0; i < texels_.size(); ++i) {
         const auto& c = rgb[i];
-        const float m = std::max(0.0f, std::max(c[0], std::max(c[1], c[2])));
+        texels_[i] = Vec3f(std::max(0.0f, c[0]), std::max(0.0f, c[1]), std::max(0.0f, c[2]));
         lum[i] = texel_luminance<float>(c);
-        if (!(m > 0)) {
-            texels_[i] = {-1, 0};
-            continue;
-        }
-        std::array<int, 3> key;
-        for (int k = 0; k < 3; ++k) key[size_t(k)] = int(std::lround(std::max(0.0f, c[size_t(k)]) / m * 128));
-        auto it = palette.find(key);
-        if (it == palette.end()) {
-            const Vec3d chroma{key[0] / 256.0, key[1] / 256.0, key[2] / 256.0};  // max = 0.5
-            spectra_.push_back(std::make_shared<SigmoidPolynomialSpectrum>(
-                fit_rgb_sigmoid(chroma), 1.0f, named_spectrum("stdillum-D65")));
-            it = palette.emplace(key, int(spectra_.size() - 1)).first;
-        }
-        texels_[i] = {it->second, 2 * m * scale};
     }
     // Piecewise-constant density over the square ∝ luminance (plus a floor so no direction with
     // emission has zero density).
@@ -111,9 +98,7 @@ ImageInfiniteLight::ImageInfiniteLight(std::vector<std::array<float, 3>> rgb, in
 SampledSpectrum ImageInfiniteLight::texel(int x, int y, const SampledWavelengths& wl) const {
     x = std::clamp(x, 0, n_ - 1);
     y = std::clamp(y, 0, n_ - 1);
-    const Texel& t = texels_[size_t(y) * n_ + x];
-    if (t.spectrum < 0) return SampledSpectrum(0.0f);
-    return spectra_[size_t(t.spectrum)]->sample(wl) * t.scale;
+    return sample_rgb_illuminant(RgbColorSpace::srgb(), texels_[size_t(y) * n_ + x], wl) * scale_;
 }
 
 SampledSpectrum ImageInfiniteLight::Le(const Vec3f& w, const SampledWavelengths& wl) const {

@@ -40,15 +40,11 @@ public:
     std::string name() const override { return "infinite (image)"; }
 
 private:
-    struct Texel {
-        int spectrum;  ///< index into spectra_ (fitted chromaticity)
-        float scale;   ///< 2·max(rgb)·scale
-    };
     SampledSpectrum texel(int x, int y, const SampledWavelengths& wl) const;
 
     int n_;
-    std::vector<Texel> texels_;
-    std::vector<std::shared_ptr<const Spectrum>> spectra_;
+    float scale_;
+    std::vector<Vec3f> texels_;  ///< max(rgb, 0) per texel
     Transform world_from_light_, light_from_world_;
     std::vector<double> marginal_;     ///< cdf over rows, n + 1 entries
     std::vector<double> conditional_;  ///< per row cdf over columns, n × (n + 1)

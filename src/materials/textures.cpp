@@ -1,14 +1,13 @@
-// Checkerboard and image textures; image files are read with OpenImageIO and their colours
-// fitted to sigmoid spectra through a quantised palette (see ImageSpectrumTexture).
+// Checkerboard and image textures; image files are read with OpenImageIO and a lookup's filtered
+// RGB becomes a spectrum through the sRGB RGB → spectrum table (see ImageSpectrumTexture).
 #include "materials/textures.h"
 
 #include <OpenImageIO/imageio.h>
 
-#include <bit>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "spectral/rgb_spectrum.h"
 
@@ -18,15 +17,6 @@ namespace {
 
 float srgb_to_linear(float v) {
     return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-float linear_to_srgb(float v) {
-    return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
-}
-
-// s(x) = ½ + x / (2√(1+x²)), saturating to exactly 0 / 1 at ∓∞ (black and white texels).
-double sigmoid(double x) {
-    if (std::isinf(x)) return x > 0 ? 1.0 : 0.0;
-    return 0.5 + x / (2.0 * std::sqrt(1.0 + x * x));
 }
 
 int positive_mod(int a, int b) {
@@ -136,73 +126,6 @@ ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTex
         if (opt.invert) v = std::max(0.0f, 1 - v);
         rgb_[i] = v;
     }
-    // The colour each texel's spectrum is fitted to: clamped albedo, or rgb/(2m) for unbounded
-    // spectra (pbrt-v4's RGBUnboundedSpectrum), whose factor 2m stays exact per texel.
-    std::vector<float> target(n * 3);
-    if (opt.unbounded) texel_scale_.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        float* t = &target[3 * i];
-        const float* c = &rgb_[3 * i];
-        if (opt.unbounded) {
-            const float m = std::max({c[0], c[1], c[2], 0.0f});
-            texel_scale_[i] = 2 * m;
-            for (int k = 0; k < 3; ++k) t[k] = m > 0 ? std::max(0.0f, c[k]) / (2 * m) : 0.0f;
-        } else {
-            for (int k = 0; k < 3; ++k) t[k] = std::clamp(c[k], 0.0f, 1.0f);
-        }
-    }
-    // Grey texels have an exact closed-form fit, s(c) = v ⇔ c = (v − ½)/√(v(1 − v)) (±∞ at 0
-    // and 1), so they bypass quantisation and cost nothing against the palette budget.
-    auto is_grey = [&](size_t i) {
-        return target[3 * i] == target[3 * i + 1] && target[3 * i + 1] == target[3 * i + 2];
-    };
-    auto key_of = [&](size_t i, int bits) {
-        const float levels = float((1 << bits) - 1);
-        std::uint32_t key = 0;
-        for (int k = 0; k < 3; ++k) {
-            const float q = std::round(linear_to_srgb(target[3 * i + size_t(k)]) * levels);
-            key = (key << 8) | std::uint32_t(std::clamp(q, 0.0f, levels));
-        }
-        return key;
-    };
-    for (bits_ = 8; bits_ > 4; --bits_) {
-        std::unordered_set<std::uint32_t> seen;
-        bool fits = true;
-        for (size_t i = 0; i < n && fits; ++i) {
-            if (is_grey(i)) continue;
-            seen.insert(key_of(i, bits_));
-            fits = seen.size() <= kMaxPalette;
-        }
-        if (fits) break;
-    }
-    std::unordered_map<std::uint32_t, std::uint32_t> colour_slot, grey_slot;
-    index_.resize(n);
-    const float levels = float((1 << bits_) - 1);
-    for (size_t i = 0; i < n; ++i) {
-        if (is_grey(i)) {
-            const float v = target[3 * i];
-            auto [it, inserted] = grey_slot.try_emplace(std::bit_cast<std::uint32_t>(v),
-                                                        std::uint32_t(palette_.size()));
-            if (inserted) {
-                const double g = v;
-                palette_.push_back({0.0, 0.0, (g - 0.5) / std::sqrt(g * (1.0 - g))});
-            }
-            index_[i] = it->second;
-            continue;
-        }
-        const std::uint32_t key = key_of(i, bits_);
-        auto [it, inserted] = colour_slot.try_emplace(key, std::uint32_t(palette_.size()));
-        if (inserted) {
-            Vec3d c;
-            for (int k = 0; k < 3; ++k) {
-                const float q = float((key >> (8 * (2 - k))) & 0xffu);
-                c[k] = std::clamp(double(srgb_to_linear(q / levels)), 0.0, 1.0);
-            }
-            palette_.push_back(fit_rgb_sigmoid(c));
-        }
-        index_[i] = it->second;
-    }
-    colour_entries_ = colour_slot.size();
 }
 
 bool ImageSpectrumTexture::wrap(int& x, int& y) const {
@@ -248,21 +171,15 @@ int ImageSpectrumTexture::footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4],
 
 SampledSpectrum ImageSpectrumTexture::eval(const SurfacePoint& sp,
                                            const SampledWavelengths& wl) const {
-    int xs[4], ys[4];
-    float ws[4];
-    const int n = footprint(sp.uv, xs, ys, ws);
-    SampledSpectrum r(0.0f);
-    for (int i = 0; i < n; ++i) {
-        if (ws[i] == 0 || !wrap(xs[i], ys[i])) continue;
-        const size_t t = size_t(ys[i]) * size_t(w_) + size_t(xs[i]);
-        const auto& c = palette_[index_[t]];
-        const float scale = ws[i] * (opt_.unbounded ? texel_scale_[t] : 1.0f);
-        for (int k = 0; k < kSpectrumSamples; ++k) {
-            const double l = wl.lambda[size_t(k)];
-            r[k] += scale * float(sigmoid((c[0] * l + c[1]) * l + c[2]));
-        }
-    }
-    return r;
+    // pbrt-v4: the filtered RGB becomes a spectrum in the image's colour space (sRGB: Tessera
+    // reads no chromaticities), clamped to [0, 1] for albedo, ≥ 0 for unbounded spectra.
+    const Vec3f c = rgb(sp.uv);
+    const RgbColorSpace& cs = RgbColorSpace::srgb();
+    if (opt_.unbounded)
+        return sample_rgb_unbounded(cs, {std::max(c.x, 0.0f), std::max(c.y, 0.0f),
+                                         std::max(c.z, 0.0f)}, wl);
+    return sample_rgb_albedo(cs, {std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f),
+                                  std::clamp(c.z, 0.0f, 1.0f)}, wl);
 }
 
 Vec3f ImageSpectrumTexture::rgb(const Vec2f& uv) const {

@@ -113,30 +113,17 @@ struct ImageTextureOptions {
 /// pbrt-v4 "imagemap" with spectral texels. Lookup point (s, 1 − t) in texel units (centres at
 /// half-integers, as pbrt's Bilerp), so uv (0, 0) is the image's bottom-left corner.
 ///
-/// RGB → spectrum. Each texel's colour is turned into Jakob–Hanika sigmoid coefficients once at
-/// load time; a lookup evaluates the (up to four) texel spectra at the path's wavelengths and
-/// interpolates the spectral VALUES bilinearly (linear in reflectance, and exact for black and
-/// white, whose coefficients are ±∞ and cannot be interpolated). Fitting costs ≈ 0.25 ms per
-/// colour, so colours are fitted through a quantised palette: components are quantised in
-/// sRGB-encoded space (perceptually even steps) at the highest precision, 8 bits down to 4,
-/// whose palette has at most kMaxPalette distinct colours. 8-bit sRGB files with ≤ 8192
-/// distinct colours are thus exact; photographs lose at most half a quantisation step (5 or 4
-/// bits: ≤ 1/62 or 1/30 in encoded units), and load time stays bounded (≈ 2 s at worst).
-/// Linear/float colours are quantised too (≤ 1/510 encoded at 8 bits). Grey texels (r = g = b)
-/// use the exact closed-form fit and never count against the palette.
+/// RGB → spectrum as pbrt-v4: the lookup's (bilinearly) filtered RGB goes through the sRGB
+/// RGB → spectrum table (the image's colour space; Tessera reads no chromaticities), as
+/// RGBAlbedoSpectrum of the value clamped to [0, 1], or RGBUnboundedSpectrum (≥ 0) when
+/// `unbounded`. One table lookup per evaluation; nothing is precomputed per texel.
 class ImageSpectrumTexture final : public SpectrumTexture {
   public:
-    static constexpr size_t kMaxPalette = 8192;
-
     ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& options);
     /// Bilinear (or nearest) spectral value at sp.uv; thread-safe.
     SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
-    /// Bilinear linear RGB at uv after scale/invert (before clamping and quantisation).
+    /// Bilinear linear RGB at uv after scale/invert (before clamping).
     Vec3f rgb(const Vec2f& uv) const;
-    /// Bits per component of the colour palette's sRGB-encoded keys (8 down to 4).
-    int quantisation_bits() const { return bits_; }
-    /// Number of fitted (non-grey) palette colours; ≤ kMaxPalette.
-    size_t palette_size() const { return colour_entries_; }
     int width() const { return w_; }
     int height() const { return h_; }
 
@@ -146,13 +133,9 @@ class ImageSpectrumTexture final : public SpectrumTexture {
     /// The lookup's texels and weights (up to 4); returns how many.
     int footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4], float (&ws)[4]) const;
 
-    int w_ = 0, h_ = 0, bits_ = 8;
-    size_t colour_entries_ = 0;
+    int w_ = 0, h_ = 0;
     ImageTextureOptions opt_;
-    std::vector<float> rgb_;                      // processed texels (scale, invert), 3 per texel
-    std::vector<std::uint32_t> index_;            // texel → palette entry
-    std::vector<float> texel_scale_;              // unbounded only: 2·max component per texel
-    std::vector<std::array<double, 3>> palette_;  // sigmoid coefficients, λ in nm
+    std::vector<float> rgb_;  // processed texels (scale, invert), 3 per texel
 };
 
 }  // namespace tessera

@@ -42,6 +42,10 @@ WarningSink collect_warnings(std::vector<std::string>& out) {
 ParamDict::ParamDict(std::vector<Param> params, std::string context)
     : params_(std::move(params)), context_(std::move(context)) {}
 
+const RgbColorSpace& ParamDict::color_space() const {
+    return color_space_ ? *color_space_ : RgbColorSpace::srgb();
+}
+
 void ParamDict::append_defaults(const std::vector<Param>& defaults) {
     for (const Param& d : defaults) {
         if (find(d.name)) continue;
@@ -270,15 +274,16 @@ SpectrumPtr ParamDict::get_spectrum(std::string_view name, SpectrumType type,
         if (p->numbers.size() != 3) fail(*p, "expected 3 values, got " + std::to_string(p->size()));
         const Vec3d rgb{p->numbers[0], p->numbers[1], p->numbers[2]};
         if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) fail(*p, "RGB components must not be negative");
+        const RgbColorSpace& cs = p->color_space ? *p->color_space : color_space();
         switch (type) {
             case SpectrumType::kAlbedo:
                 if (rgb.x > 1 || rgb.y > 1 || rgb.z > 1)
                     fail(*p, "RGB reflectance components must not exceed 1");
-                return rgb_albedo_spectrum(rgb);
+                return rgb_albedo_spectrum(rgb, cs);
             case SpectrumType::kUnbounded:
-                return rgb_unbounded_spectrum(rgb);
+                return rgb_unbounded_spectrum(rgb, cs);
             case SpectrumType::kIlluminant:
-                return rgb_illuminant_spectrum(rgb);
+                return rgb_illuminant_spectrum(rgb, cs);
         }
     }
 

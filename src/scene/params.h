@@ -14,6 +14,8 @@
 
 namespace tessera {
 
+class RgbColorSpace;
+
 /// A position in a scene file. line and column are 1-based; line 0 means "the file as a whole"
 /// (e.g. a file that cannot be opened).
 struct FileLoc {
@@ -64,6 +66,9 @@ struct Param {
     std::vector<bool> bools;           ///< bool
     FileLoc loc;                       ///< where the "type name" string starts
     bool from_attribute = false;       ///< copied from an `Attribute` directive's defaults
+    /// Colour space of an rgb value: the ColorSpace in effect where the parameter was written
+    /// (for Attribute defaults, at the Attribute directive, as pbrt-v4); nullptr = the dict's.
+    const RgbColorSpace* color_space = nullptr;
     mutable bool used = false;         ///< set by every lookup that finds this parameter
 
     /// `"<declared_type> <name>"` — how the file spells the declaration.
@@ -96,6 +101,11 @@ class ParamDict {
     /// from_attribute (pbrt's `Attribute "shape" ...` semantics).
     void append_defaults(const std::vector<Param>& defaults);
     void set_context(std::string context) { context_ = std::move(context); }
+    /// The colour space in effect at the directive (pbrt-v4's ParameterDictionary colour space):
+    /// rgb parameters without their own use it, and so do defaults such as a light's L (its
+    /// illuminant). sRGB unless set.
+    void set_color_space(const RgbColorSpace* cs) { color_space_ = cs; }
+    const RgbColorSpace& color_space() const;
     const std::string& context() const { return context_; }
     const std::vector<Param>& params() const { return params_; }
     bool empty() const { return params_.empty(); }
@@ -137,8 +147,8 @@ class ParamDict {
     ///  - spectrum "file.spd": λ v pairs ('#' comments) read from a file relative to the
     ///    directory of the file that holds the parameter; PiecewiseLinear;
     ///  - blackbody [T]: BlackbodySpectrum(T), T in kelvin, peak-normalised;
-    ///  - rgb [r g b]: by `type` rgb_albedo/unbounded/illuminant_spectrum; negative → error,
-    ///    albedo > 1 → error.
+    ///  - rgb [r g b]: by `type` rgb_albedo/unbounded/illuminant_spectrum in the parameter's
+    ///    colour space (else color_space()); negative → error, albedo > 1 → error.
     /// Returns `def` when absent. Errors (SceneError) name the parameter; an unknown name lists
     /// the known ones. A "texture" parameter of that name is a type error: callers that accept
     /// textures test type_of(name) == "texture" first.
@@ -159,6 +169,7 @@ class ParamDict {
 
     std::vector<Param> params_;
     std::string context_;
+    const RgbColorSpace* color_space_ = nullptr;
 };
 
 }  // namespace tessera

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "scene/tokenizer.h"
+#include "spectral/color.h"
 
 namespace tessera {
 
@@ -20,7 +21,7 @@ struct GraphicsState {
     int material = -1;
     std::optional<AreaLightEntity> area_light;
     bool reverse_orientation = false;
-    std::string color_space = "srgb";
+    const RgbColorSpace* color_space = &RgbColorSpace::srgb();  ///< ColorSpace (pbrt: attribute state)
     std::vector<Param> shape_attrs, light_attrs, material_attrs, medium_attrs, texture_attrs;
 };
 
@@ -152,6 +153,7 @@ class Parser {
             p.declared_type = type_word;
             p.name = name;
             p.loc = decl.loc;
+            p.color_space = gs_.color_space;
             const std::string pfx = prefix + "parameter " + in_quotes(p.declaration()) + ": ";
             if (p.type.empty())
                 throw SceneError(decl.loc, pfx + "unknown parameter type " + in_quotes(type_word));
@@ -236,7 +238,9 @@ class Parser {
     }
 
     ParamDict params_for(const std::string& context) {
-        return ParamDict(parse_params(context), context);
+        ParamDict dict(parse_params(context), context);
+        dict.set_color_space(gs_.color_space);
+        return dict;
     }
 
     // ---- directive dispatch ----------------------------------------------------------------
@@ -458,9 +462,15 @@ class Parser {
     }
     void color_space(const Token& d) {
         const Token name = expect_string(d, "a colour space name");
-        gs_.color_space = name.text;
-        desc_.color_space = name.text;
-        desc_.color_space_loc = d.loc;
+        const RgbColorSpace* cs = RgbColorSpace::named(name.text);
+        if (!cs) {
+            std::string known;
+            for (const std::string& n : RgbColorSpace::names())
+                known += (known.empty() ? "" : ", ") + in_quotes(n);
+            throw SceneError(name.loc, "ColorSpace: unknown colour space " + in_quotes(name.text) +
+                                           " (known: " + known + ")");
+        }
+        gs_.color_space = cs;
     }
     void option(const Token&) {
         for (const Param& p : parse_params("Option"))

@@ -40,20 +40,16 @@ void reject_unimplemented(const SceneEntity& e, const std::string& directive,
     }
 }
 
-const Spectrum& d65_normalised() {
-    static const SpectrumPtr d65 = named_spectrum("stdillum-D65");
-    return *d65;
-}
-
-/// pbrt-v4 light emission: scale · S / Σȳ·S as a 1 nm table read at lround(λ). For an rgb
-/// parameter the normalisation uses only the colour space illuminant (pbrt's
-/// SpectrumToPhotometric of an RGBIlluminantSpectrum).
+/// pbrt-v4 light emission: scale · S / Σȳ·S as a 1 nm table read at lround(λ); S defaults to
+/// the colour space's illuminant. For an rgb parameter the normalisation uses only the colour
+/// space illuminant (pbrt's SpectrumToPhotometric of an RGBIlluminantSpectrum).
 SpectrumPtr normalised_emission(const ParamDict& params, const char* name, float scale,
                                 const FileLoc& loc) {
     SpectrumPtr s = params.get_spectrum(name, SpectrumType::kIlluminant, nullptr);
     const bool is_rgb = params.type_of(name) == "rgb";
-    if (!s) s = named_spectrum("stdillum-D65");
-    const double photometric = is_rgb ? spectrum_to_photometric(d65_normalised())
+    const Spectrum& illuminant = *params.color_space().illuminant();
+    if (!s) s = params.color_space().illuminant();
+    const double photometric = is_rgb ? spectrum_to_photometric(illuminant)
                                       : spectrum_to_photometric(*s);
     if (!(photometric > 0))
         throw SceneError(loc, std::string("emission spectrum \"") + name +
@@ -109,6 +105,13 @@ private:
         auto& film = desc_.film;
         if (film.type != "rgb" && film.type != "spectral" && film.type != "gbuffer")
             unsupported(film, "Film", "rgb, spectral, gbuffer");
+        // pbrt-v4 writes the film's RGB in the ColorSpace in effect at the Film directive.
+        if (&film.params.color_space() != &RgbColorSpace::srgb())
+            throw SceneError(film.loc, "Film \"" + film.type + "\": output colour space \"" +
+                                           film.params.color_space().name() +
+                                           "\" (the ColorSpace in effect at Film) is not "
+                                           "supported: Tessera writes linear sRGB; give "
+                                           "ColorSpace after Film to use it for rgb values only");
         st.width = film.params.get_int("xresolution", 1280);
         st.height = film.params.get_int("yresolution", 720);
         if (st.width <= 0 || st.height <= 0)
@@ -247,10 +250,6 @@ private:
         if (std::abs(flt.params.get_float("B", 1.0f / 3) - 1.0f / 3) > 1e-6f ||
             std::abs(flt.params.get_float("C", 1.0f / 3) - 1.0f / 3) > 1e-6f)
             throw SceneError(flt.loc, "PixelFilter \"mitchell\": only B = C = 1/3 is supported");
-
-        if (desc_.color_space != "srgb")
-            throw SceneError(desc_.color_space_loc,
-                             "ColorSpace \"" + desc_.color_space + "\" is not supported (only \"srgb\")");
     }
 
     /// Resolves a named texture of one kind (pbrt-v4's float and spectrum namespaces; each
@@ -526,8 +525,10 @@ private:
                     t[1] = cg >= 0 ? img.value(img.x0 + x, img.y0 + y, cg) : t[0];
                     t[2] = cb >= 0 ? img.value(img.x0 + x, img.y0 + y, cb) : t[0];
                 }
+            // The image's colour space (sRGB: Tessera reads no chromaticities) sets the texels'
+            // illuminant and this normalisation, not the ColorSpace directive (pbrt-v4).
             float scale = l.params.get_float("scale", 1) /
-                          float(spectrum_to_photometric(d65_normalised()));
+                          float(spectrum_to_photometric(*RgbColorSpace::srgb().illuminant()));
             const float e = l.params.get_float("illuminance", 0);
             if (e > 0) {
                 const double e_map = ImageInfiniteLight::upper_hemisphere_illuminance(rgb, img.width);

@@ -91,8 +91,6 @@ struct SceneDesc {
     OptionEntity sampler{{"zsobol", {}, {}}, false};
     OptionEntity integrator{{"volpath", {}, {}}, false};
     OptionEntity filter{{"gaussian", {}, {}}, false};
-    std::string color_space = "srgb";  ///< last ColorSpace directive's name
-    FileLoc color_space_loc;           ///< where it was set (line 0 if never)
 
     std::vector<MaterialEntity> materials;         ///< anonymous and named, in file order
     std::map<std::string, int> named_materials;    ///< name → index into materials

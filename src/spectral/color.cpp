@@ -1,11 +1,15 @@
-// Colorimetry: CIE 1931 CMF lookups, 1 nm XYZ sums, the XYZ ↔ linear sRGB matrices (derived in
-// double from the BT.709 primaries and the D65 table's white) and the sRGB transfer curve.
+// Colorimetry: CIE 1931 CMF lookups, 1 nm XYZ sums, pbrt-v4's four RGB colour spaces (matrices
+// derived in double from the primaries and the illuminant's white) and the sRGB transfer curve.
 #include "spectral/color.h"
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <iterator>
+#include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "tessera_tables.inc"
@@ -31,6 +35,12 @@ Vec3d mul(const Mat3& m, const Vec3d& v) {
             m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
 }
 
+Vec3d apply(const double (&m)[3][3], const Vec3d& v) {
+    return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
+}
+
 Mat3 inverse(const Mat3& m) {
     // Adjugate over determinant; the matrices here are well conditioned (cond ≈ 10).
     Mat3 r{};
@@ -46,19 +56,38 @@ Mat3 inverse(const Mat3& m) {
     return r;
 }
 
-struct SrgbMatrices {
-    Mat3 xyz_from_rgb, rgb_from_xyz;
-};
+// The illuminant tables as published (unnormalised): the white's chromaticity comes from them in
+// double, so that the D65 white maps to rgb (1, 1, 1) to rounding.
+const PiecewiseLinearSpectrum& raw_illuminant(const std::string& name) {
+    static const PiecewiseLinearSpectrum aces = [] {
+        const size_t rows = std::size(tables::k_illum_aces_d60) / tables::k_illum_aces_d60_columns;
+        std::vector<float> l(rows), v(rows);
+        for (size_t r = 0; r < rows; ++r) {
+            l[r] = float(tables::k_illum_aces_d60[r * tables::k_illum_aces_d60_columns]);
+            v[r] = float(tables::k_illum_aces_d60[r * tables::k_illum_aces_d60_columns + 1]);
+        }
+        return PiecewiseLinearSpectrum(std::move(l), std::move(v));
+    }();
+    return name == "illum-acesD60" ? aces : cie_d65();
+}
 
-// pbrt-v4's RGBColorSpace construction: primaries as XYZ with Y = 1, scaled so that rgb (1,1,1)
-// maps to the white, whose chromaticity is that of the 1 nm D65 table under the 1931 observer.
-SrgbMatrices build_srgb_matrices() {
+}  // namespace
+
+RgbColorSpace::RgbColorSpace(std::string name, const double (&xy)[3][2],
+                             const char* illuminant_name)
+    : name_(std::move(name)) {
+    const SpectrumPtr named = named_spectrum(illuminant_name);
+    if (!named)
+        throw std::logic_error(std::string("colour space illuminant missing: ") + illuminant_name);
+    illuminant_ = std::make_shared<DenselySampledSpectrum>(*named);
+    table_ = RgbToSpectrumTable::named(name_.c_str());
+    if (!table_) throw std::logic_error("no RGB-to-spectrum table for colour space " + name_);
+
+    const PiecewiseLinearSpectrum& raw = raw_illuminant(illuminant_name);
     Vec3d w_sum;
-    const auto& d65 = cie_d65();
-    for (int i = 0; i < kCmfCount; ++i) w_sum += cmf_row(i) * double(d65.eval(float(kCmfMin + i)));
-    const Vec3d white = w_sum / w_sum.y;  // (0.950471, 1, 1.088828)
+    for (int i = 0; i < kCmfCount; ++i) w_sum += cmf_row(i) * double(raw.eval(float(kCmfMin + i)));
+    white_ = w_sum / w_sum.y;  // D65: (0.950471, 1, 1.088828)
 
-    const double xy[3][2] = {{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06}};
     Mat3 p{};
     for (int c = 0; c < 3; ++c) {
         const double x = xy[c][0], y = xy[c][1];
@@ -66,20 +95,60 @@ SrgbMatrices build_srgb_matrices() {
         p[1][c] = 1.0;
         p[2][c] = (1.0 - x - y) / y;
     }
-    const Vec3d s = mul(inverse(p), white);
-    SrgbMatrices m;
+    const Vec3d scale = mul(inverse(p), white_);
+    Mat3 m{};
     for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) m.xyz_from_rgb[r][c] = p[r][c] * s[c];
-    m.rgb_from_xyz = inverse(m.xyz_from_rgb);
-    return m;
+        for (int c = 0; c < 3; ++c) m[r][c] = p[r][c] * scale[c];
+    const Mat3 inv = inverse(m);
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            xyz_from_rgb_[r][c] = m[r][c];
+            rgb_from_xyz_[r][c] = inv[r][c];
+        }
 }
 
-const SrgbMatrices& srgb_matrices() {
-    static const SrgbMatrices m = build_srgb_matrices();
-    return m;
+const RgbColorSpace& RgbColorSpace::srgb() {
+    static const RgbColorSpace cs("srgb", {{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06}},
+                                  "stdillum-D65");
+    return cs;
 }
 
-}  // namespace
+const RgbColorSpace& RgbColorSpace::dci_p3() {
+    static const RgbColorSpace cs("dci-p3", {{0.68, 0.32}, {0.265, 0.690}, {0.15, 0.06}},
+                                  "stdillum-D65");
+    return cs;
+}
+
+const RgbColorSpace& RgbColorSpace::rec2020() {
+    static const RgbColorSpace cs("rec2020", {{0.708, 0.292}, {0.170, 0.797}, {0.131, 0.046}},
+                                  "stdillum-D65");
+    return cs;
+}
+
+const RgbColorSpace& RgbColorSpace::aces2065_1() {
+    static const RgbColorSpace cs("aces2065-1", {{0.7347, 0.2653}, {0.0, 1.0}, {0.0001, -0.077}},
+                                  "illum-acesD60");
+    return cs;
+}
+
+const RgbColorSpace* RgbColorSpace::named(std::string_view name) {
+    std::string lower(name);
+    for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (lower == "srgb") return &srgb();
+    if (lower == "dci-p3") return &dci_p3();
+    if (lower == "rec2020") return &rec2020();
+    if (lower == "aces2065-1") return &aces2065_1();
+    return nullptr;
+}
+
+const std::vector<std::string>& RgbColorSpace::names() {
+    static const std::vector<std::string> n = {"srgb", "dci-p3", "rec2020", "aces2065-1"};
+    return n;
+}
+
+Vec3d RgbColorSpace::to_rgb(const Vec3d& xyz) const { return apply(rgb_from_xyz_, xyz); }
+
+Vec3d RgbColorSpace::to_xyz(const Vec3d& rgb) const { return apply(xyz_from_rgb_, rgb); }
 
 Vec3d cie_xyz_bar(double lambda) {
     if (!(lambda >= kCmfMin && lambda <= kCmfMax)) return {};
@@ -102,9 +171,9 @@ Vec3d spectrum_to_xyz_sum(const Spectrum& s) {
     return sum;
 }
 
-Vec3d xyz_to_linear_srgb(const Vec3d& xyz) { return mul(srgb_matrices().rgb_from_xyz, xyz); }
+Vec3d xyz_to_linear_srgb(const Vec3d& xyz) { return RgbColorSpace::srgb().to_rgb(xyz); }
 
-Vec3d linear_srgb_to_xyz(const Vec3d& rgb) { return mul(srgb_matrices().xyz_from_rgb, rgb); }
+Vec3d linear_srgb_to_xyz(const Vec3d& rgb) { return RgbColorSpace::srgb().to_xyz(rgb); }
 
 float srgb_encode(float linear) {
     const float x = std::clamp(linear, 0.0f, 1.0f);

@@ -170,6 +170,7 @@ const std::map<std::string, SpectrumPtr>& named_spectra() {
         m["stdillum-D65"] = illuminant_from_table(k_cie_d65, k_cie_d65_columns);
         m["stdillum-A"] = illuminant_from_table(k_cie_a, k_cie_a_columns);
         m["stdillum-D50"] = illuminant_from_table(k_cie_d50, k_cie_d50_columns);
+        m["illum-acesD60"] = illuminant_from_table(k_illum_aces_d60, k_illum_aces_d60_columns);
         m["glass-BK7"] = from_table(k_glass_bk7, k_glass_bk7_columns, 1);
         m["glass-fused-silica"] = fused_silica();
         m["metal-Ag-eta"] = from_table(k_metal_ag, k_metal_ag_columns, 1);

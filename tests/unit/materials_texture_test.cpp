@@ -283,41 +283,31 @@ TEST(MaterialsTexture, ImagemapColourTexelsBecomeMatchingSpectra) {
     write_image(p, 2, 2, 3, OIIO::TypeDesc::UINT8, px);
     const RgbImage img = read_rgb_image(p.string(), *ColorEncoding::parse("sRGB"));
     const ImageSpectrumTexture t(img, {});
-    EXPECT_EQ(t.quantisation_bits(), 8);  // a 4-colour palette is fitted exactly
-    EXPECT_EQ(t.palette_size(), 4u);
     const float uv[4][2] = {{0.25f, 0.75f}, {0.75f, 0.75f}, {0.25f, 0.25f}, {0.75f, 0.25f}};
     for (int i = 0; i < 4; ++i) {
         const Vec3d rgb = reflectance_rgb(t, uv[i][0], uv[i][1]);
         for (int c = 0; c < 3; ++c)
             EXPECT_NEAR(rgb[c], srgb_decode(px[3 * i + c] / 255.0), 2e-3) << i << " " << c;
     }
-    // Bilinear filtering interpolates spectra, hence (linearly) their RGB too.
+    // Bilinear filtering interpolates the RGB, which then becomes a spectrum (pbrt-v4).
     const Vec3d mid = reflectance_rgb(t, 0.5f, 0.75f);
     EXPECT_NEAR(mid.x, 0.5 * (srgb_decode(200 / 255.0) + srgb_decode(20 / 255.0)), 3e-3);
 }
 
-TEST(MaterialsTexture, ImagemapPaletteIsBoundedForManyColours) {
+TEST(MaterialsTexture, ImagemapManyColoursEachMatchTheirRgb) {
+    // Every texel colour goes through the RGB → spectrum table (no palette, no quantisation).
     RgbImage img;
     img.width = img.height = 100;
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u01(0.0f, 1.0f);
     for (int i = 0; i < 3 * 100 * 100; ++i) img.rgb.push_back(u01(rng));
     const ImageSpectrumTexture t(img, {});
-    EXPECT_LT(t.quantisation_bits(), 8);
-    EXPECT_LE(t.palette_size(), ImageSpectrumTexture::kMaxPalette);
-    EXPECT_GT(t.palette_size(), 1000u);
-    // The quantisation error stays within half a step in encoded units (plus the fit's error).
-    const double step = 1.0 / ((1 << t.quantisation_bits()) - 1);
     for (int k = 0; k < 20; ++k) {
         const int x = k * 5, y = (k * 37) % 100;
         const Vec3f want = img.texel(x, y);
         const float u = (x + 0.5f) / 100, v = 1 - (y + 0.5f) / 100;
         const Vec3d got = reflectance_rgb(t, u, v);
-        for (int c = 0; c < 3; ++c) {
-            const double enc_got = std::pow(std::max(got[c], 0.0), 1 / 2.4);
-            const double enc_want = std::pow(double(want[c]), 1 / 2.4);
-            EXPECT_NEAR(enc_got, enc_want, step * 0.6 + 0.02) << k << " " << c;
-        }
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 5e-3) << k << " " << c;
     }
 }
 

@@ -10,6 +10,8 @@
 #include "scene/params.h"
 #include "scene/parser.h"
 #include "scene/tokenizer.h"
+#include "spectral/color.h"
+#include "spectral/rgb_spectrum.h"
 
 namespace tessera {
 namespace {
@@ -375,7 +377,7 @@ TEST(SceneParser, OptionDefaultsWhenAbsent) {
     EXPECT_EQ(d.filter.type, "gaussian");
     EXPECT_EQ(d.camera.type, "perspective");
     EXPECT_FALSE(d.camera.specified);
-    EXPECT_EQ(d.color_space, "srgb");
+    EXPECT_EQ(&d.film.params.color_space(), &RgbColorSpace::srgb());
 }
 
 TEST(SceneParser, IgnoredDirectivesWarn) {
@@ -529,6 +531,44 @@ TEST(SceneParams, DuplicateParameterRejected) {
     EXPECT_EQ(parse_error("WorldBegin\nShape \"sphere\" \"float radius\" 1 \"float radius\" 2\n"),
               "t.pbrt:2:33: error: Shape \"sphere\": parameter \"float radius\": redefined "
               "(first given at t.pbrt:2:16)");
+}
+
+// ColorSpace (pbrt-v4): part of the attribute state, attached to each directive's parameters
+// (and to Attribute defaults where the Attribute is written).
+TEST(SceneParser, ColorSpaceIsAttributeStateAndTagsParameters) {
+    const SceneDesc d = parse(
+        "Film \"rgb\"\n"
+        "ColorSpace \"aces2065-1\"\n"
+        "WorldBegin\n"
+        "AttributeBegin\n"
+        "  ColorSpace \"Rec2020\"\n"
+        "  Attribute \"shape\" \"rgb foo\" [0.5 0.2 0.1]\n"
+        "  ColorSpace \"dci-p3\"\n"
+        "  Material \"diffuse\" \"rgb reflectance\" [0.5 0.2 0.1]\n"
+        "  Shape \"sphere\"\n"
+        "AttributeEnd\n"
+        "Material \"diffuse\" \"rgb reflectance\" [0.5 0.2 0.1]\n");
+    EXPECT_EQ(&d.film.params.color_space(), &RgbColorSpace::srgb());  // Film came first
+    ASSERT_EQ(d.materials.size(), 2u);
+    EXPECT_EQ(&d.materials[0].params.color_space(), &RgbColorSpace::dci_p3());
+    EXPECT_EQ(d.materials[0].params.find("reflectance")->color_space, &RgbColorSpace::dci_p3());
+    EXPECT_EQ(&d.materials[1].params.color_space(), &RgbColorSpace::aces2065_1());  // restored
+    ASSERT_EQ(d.shapes.size(), 1u);
+    EXPECT_EQ(&d.shapes[0].params.color_space(), &RgbColorSpace::dci_p3());
+    EXPECT_EQ(d.shapes[0].params.find("foo")->color_space, &RgbColorSpace::rec2020());
+    // and the spectrum is the table lookup of that space
+    const SpectrumPtr s =
+        d.materials[1].params.get_spectrum("reflectance", SpectrumType::kAlbedo, nullptr);
+    const SpectrumPtr want = rgb_albedo_spectrum({0.5, 0.2, 0.1}, RgbColorSpace::aces2065_1());
+    const SpectrumPtr srgb = rgb_albedo_spectrum({0.5, 0.2, 0.1});
+    EXPECT_EQ(s->eval(620.0f), want->eval(620.0f));
+    EXPECT_NE(s->eval(620.0f), srgb->eval(620.0f));
+}
+
+TEST(SceneParser, ColorSpaceUnknownNameIsAnError) {
+    EXPECT_EQ(parse_error("WorldBegin\nColorSpace \"adobergb\"\n"),
+              "t.pbrt:2:12: error: ColorSpace: unknown colour space \"adobergb\" (known: "
+              "\"srgb\", \"dci-p3\", \"rec2020\", \"aces2065-1\")");
 }
 
 }  // namespace

@@ -1,12 +1,12 @@
-// Unit tests of the spectral module: wavelength sampling, scene spectra, colorimetry and the
-// RGB → spectrum fit, checked against pbrt-v4's published numbers and analytic properties.
+// Unit tests of the spectral module: wavelength sampling, scene spectra, colorimetry, colour
+// spaces and RGB → spectrum, checked against pbrt-v4's published numbers and analytic properties
+// (the comparison with pbrt-v4's own spectra is spectral_rgb_table_test.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -215,11 +215,11 @@ TEST(SpectralSpectrum, NamedSpectraExist) {
     for (const char* n :
          {"stdillum-D65", "stdillum-A", "stdillum-D50", "glass-BK7", "glass-fused-silica",
           "metal-Cu-eta", "metal-Cu-k", "metal-Au-eta", "metal-Au-k", "metal-Ag-eta", "metal-Ag-k",
-          "metal-Al-eta", "metal-Al-k"}) {
+          "metal-Al-eta", "metal-Al-k", "illum-acesD60"}) {
         EXPECT_NE(named_spectrum(n), nullptr) << n;
         EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
     }
-    EXPECT_EQ(names.size(), 13u);
+    EXPECT_EQ(names.size(), 14u);
     EXPECT_EQ(named_spectrum("glass-unobtainium"), nullptr);
     // cached: the same object each time
     EXPECT_EQ(named_spectrum("glass-BK7").get(), named_spectrum("glass-BK7").get());
@@ -245,7 +245,7 @@ TEST(SpectralSpectrum, NamedMetalsFiniteOverVisible) {
 }
 
 TEST(SpectralSpectrum, NamedIlluminantsNormalisedToCieYIntegral) {
-    for (const char* n : {"stdillum-D65", "stdillum-A", "stdillum-D50"})
+    for (const char* n : {"stdillum-D65", "stdillum-A", "stdillum-D50", "illum-acesD60"})
         EXPECT_NEAR(spectrum_to_photometric(*named_spectrum(n)), kCieYIntegral, 1e-3) << n;
     // the shape is the CIE table's: D65n / D65 is a constant
     const auto d65n = named_spectrum("stdillum-D65");
@@ -330,6 +330,9 @@ TEST(SpectralSampled, TerminateSecondaryKeepsHeroWithQuarterPdf) {
 
 // ---- RGB → spectrum ----
 
+// The round trip rgb → table spectrum → rgb is as good as pbrt-v4's tables: the optimiser stops
+// at a CIELAB residual² < 1e-6 and the lookup interpolates between 64³ solutions. Measured worst
+// component errors: 1.02e-3 on this grid, 1.06e-3 for the saturated cases.
 TEST(SpectralRgb, AlbedoRoundTripGrid) {
     double worst = 0.0;
     for (double r = 0.05; r < 1.0; r += 0.15)
@@ -339,17 +342,17 @@ TEST(SpectralRgb, AlbedoRoundTripGrid) {
                 const Vec3d back = reflectance_srgb(*rgb_albedo_spectrum(rgb));
                 worst = std::max(worst, max_component(abs(back - rgb)));
             }
-    EXPECT_LT(worst, 1e-3);
+    EXPECT_LT(worst, 1.5e-3);
 }
 
 TEST(SpectralRgb, AlbedoRoundTripSaturatedAndCorners) {
     const Vec3d cases[] = {{0.8, 0.1, 0.1}, {0.1, 0.8, 0.1}, {0.1, 0.1, 0.8}, {1, 0, 0},
                            {0, 1, 0},       {0, 0, 1},       {1, 1, 0},       {0, 1, 1},
-                           {1, 0, 1},       {1, 1, 0.999},   {0.001, 0, 0},   {0.7, 0.35, 0.0}};
+                           {1, 0, 1},       {0.7, 0.35, 0.0}};
     for (const Vec3d& rgb : cases) {
         const auto s = rgb_albedo_spectrum(rgb);
         expect_vec_near(
-            reflectance_srgb(*s), rgb, 1e-3,
+            reflectance_srgb(*s), rgb, 1.5e-3,
             std::to_string(rgb.x) + " " + std::to_string(rgb.y) + " " + std::to_string(rgb.z));
         for (int l = 360; l <= 830; l += 10) {
             EXPECT_GE(s->eval(float(l)), 0.0f);
@@ -358,20 +361,40 @@ TEST(SpectralRgb, AlbedoRoundTripSaturatedAndCorners) {
     }
 }
 
-TEST(SpectralRgb, FitConvergesTightly) {
-    // The fit's own residual, in double without float evaluation, is far below 1e-6.
-    const Vec3d rgb(0.2, 0.7, 0.4);
-    const auto c = fit_rgb_sigmoid(rgb);
-    Vec3d xyz;
-    double ysum = 0.0;
-    for (int l = 360; l <= 830; ++l) {
-        const double x = (c[0] * l + c[1]) * l + c[2];
-        const double s = 0.5 + x / (2.0 * std::sqrt(1.0 + x * x));
-        const double e = cie_d65().eval(float(l));
-        xyz += cie_xyz_bar(l) * (s * e);
-        ysum += cie_xyz_bar(l).y * e;
+TEST(SpectralRgb, TableLimitsNearWhiteAndBlackAsPbrt) {
+    // Next to white the table cannot follow (white itself is the exact grey ±∞, which no table
+    // entry holds): pbrt-v4's rgb (1, 1, 0.999) reflects ≈ (0.984, 0.985, 1.001). Next to black
+    // the brightness nodes are sparse in absolute terms: (0.001, 0, 0) gives ≈ 0.0045 red. Both
+    // are the tables' behaviour, kept for fidelity; the bounds only catch a broken lookup.
+    const Vec3d w = reflectance_srgb(*rgb_albedo_spectrum({1, 1, 0.999}));
+    expect_vec_near(w, {0.984, 0.985, 1.0}, 3e-3);
+    const Vec3d k = reflectance_srgb(*rgb_albedo_spectrum({0.001, 0, 0}));
+    expect_vec_near(k, {0.0045, 0.0, 0.0}, 1e-3);
+}
+
+TEST(SpectralRgb, TableNodesAreTheGeneratorsBrightnessSteps) {
+    const RgbToSpectrumTable& t = RgbColorSpace::srgb().table();
+    for (int k = 0; k < RgbToSpectrumTable::kRes; ++k) {
+        const double u = k / 63.0;
+        const double s1 = u * u * (3 - 2 * u);
+        EXPECT_EQ(t.z_nodes()[k], float(s1 * s1 * (3 - 2 * s1))) << k;
     }
-    expect_vec_near(xyz_to_linear_srgb(xyz / ysum), rgb, 1e-9);
+}
+
+TEST(SpectralRgb, LookupAtAGridNodeReturnsTheStoredCoefficients) {
+    // rgb with largest component g = z_k and the others r (slot (maxc+2)%3 = 0, index j) and
+    // b (slot (maxc+1)%3 = 2, index i) at exact multiples of z/63: no interpolation.
+    for (const RgbColorSpace* cs : {&RgbColorSpace::srgb(), &RgbColorSpace::aces2065_1()}) {
+        const RgbToSpectrumTable& t = cs->table();
+        const int k = 40, j = 21, i = 7;
+        const float z = t.z_nodes()[k];
+        const Vec3f rgb(z * float(j) / 63, z, z * float(i) / 63);
+        const SigmoidPolynomial p = t(rgb);
+        const float* c = t.coefficients() + 3 * (((size_t(1) * 64 + k) * 64 + j) * 64 + i);
+        EXPECT_NEAR(p.c0, c[0], 1e-6f * std::abs(c[0])) << cs->name();
+        EXPECT_NEAR(p.c1, c[1], 1e-6f * std::abs(c[1])) << cs->name();
+        EXPECT_NEAR(p.c2, c[2], 1e-6f * std::abs(c[2])) << cs->name();
+    }
 }
 
 TEST(SpectralRgb, GreyIsExactConstant) {
@@ -381,18 +404,13 @@ TEST(SpectralRgb, GreyIsExactConstant) {
     }
     EXPECT_EQ(rgb_albedo_spectrum({0, 0, 0})->eval(500.0f), 0.0f);
     EXPECT_EQ(rgb_albedo_spectrum({1, 1, 1})->eval(500.0f), 1.0f);
-    const auto c = fit_rgb_sigmoid({0.5, 0.5, 0.5});
-    EXPECT_EQ(c[0], 0.0);
-    EXPECT_EQ(c[1], 0.0);
-    EXPECT_EQ(c[2], 0.0);
-}
-
-TEST(SpectralRgb, ComplementaryColourNegatesCoefficients) {
-    // s(−x) = 1 − s(x) and the constant 1 maps to white, so the fit of 1 − rgb is −fit(rgb).
-    const Vec3d rgb(0.9, 0.3, 0.15);
-    const auto a = fit_rgb_sigmoid(rgb);
-    const auto b = fit_rgb_sigmoid(Vec3d(1, 1, 1) - rgb);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], -b[i], 1e-7 * (1.0 + std::abs(a[i])));
+    const SigmoidPolynomial p = RgbColorSpace::srgb().table()({0.5f, 0.5f, 0.5f});
+    EXPECT_EQ(p.c0, 0.0f);
+    EXPECT_EQ(p.c1, 0.0f);
+    EXPECT_EQ(p.c2, 0.0f);
+    // grey is the same constant in every colour space (it does not read the table)
+    const auto aces = rgb_albedo_spectrum({0.18, 0.18, 0.18}, RgbColorSpace::aces2065_1());
+    EXPECT_EQ(aces->eval(555.0f), rgb_albedo_spectrum({0.18, 0.18, 0.18})->eval(555.0f));
 }
 
 TEST(SpectralRgb, AlbedoRejectsOutOfRange) {
@@ -446,13 +464,102 @@ TEST(SpectralRgb, SigmoidMaxValueBoundsEval) {
     }
 }
 
-TEST(SpectralRgb, ConcurrentFitsAgree) {
-    std::vector<std::array<double, 3>> results(4);
-    std::vector<std::thread> threads;
-    for (int t = 0; t < 4; ++t)
-        threads.emplace_back([&, t] { results[size_t(t)] = fit_rgb_sigmoid({0.61, 0.27, 0.43}); });
-    for (auto& th : threads) th.join();
-    for (int t = 1; t < 4; ++t) EXPECT_EQ(results[size_t(t)], results[0]);
+TEST(SpectralRgb, SampledFormsEqualTheSpectrumObjects) {
+    const SampledWavelengths wl = SampledWavelengths::sample_visible(0.37f);
+    const RgbColorSpace& cs = RgbColorSpace::rec2020();
+    const Vec3f rgb(0.6f, 0.25f, 0.05f);
+    const SampledSpectrum a = sample_rgb_albedo(cs, rgb, wl);
+    const SampledSpectrum u = sample_rgb_unbounded(cs, rgb * 3.0f, wl);
+    const SampledSpectrum e = sample_rgb_illuminant(cs, rgb * 3.0f, wl);
+    const SampledSpectrum a2 = rgb_albedo_spectrum(Vec3d(rgb), cs)->sample(wl);
+    const SampledSpectrum u2 = rgb_unbounded_spectrum(Vec3d(rgb * 3.0f), cs)->sample(wl);
+    const SampledSpectrum e2 = rgb_illuminant_spectrum(Vec3d(rgb * 3.0f), cs)->sample(wl);
+    for (int i = 0; i < kSpectrumSamples; ++i) {
+        EXPECT_EQ(a[i], a2[i]);
+        EXPECT_EQ(u[i], u2[i]);
+        EXPECT_EQ(e[i], e2[i]);
+    }
+}
+
+// ---- colour spaces ----
+
+TEST(SpectralColorSpace, NamesAsPbrt) {
+    EXPECT_EQ(RgbColorSpace::named("srgb"), &RgbColorSpace::srgb());
+    EXPECT_EQ(RgbColorSpace::named("sRGB"), &RgbColorSpace::srgb());  // pbrt lower-cases
+    EXPECT_EQ(RgbColorSpace::named("dci-p3"), &RgbColorSpace::dci_p3());
+    EXPECT_EQ(RgbColorSpace::named("rec2020"), &RgbColorSpace::rec2020());
+    EXPECT_EQ(RgbColorSpace::named("ACES2065-1"), &RgbColorSpace::aces2065_1());
+    EXPECT_EQ(RgbColorSpace::named("aces"), nullptr);
+    EXPECT_EQ(RgbColorSpace::named("DCI_P3"), nullptr);  // rgb2spec_opt's spelling is not a name
+    EXPECT_EQ(RgbColorSpace::names().size(), 4u);
+}
+
+TEST(SpectralColorSpace, MatricesMatchPublishedOnes) {
+    struct Case {
+        const RgbColorSpace* cs;
+        double m[3][3];  // RGB from XYZ
+        double tol;
+    };
+    // Rec. 2020 and P3-D65 (SMPTE EG 432-1) use the rounded D65 white (0.3127, 0.3290), pbrt-v4
+    // (and Tessera) the D65 table's (0.31273, 0.32902): entries differ by up to 3.2e-4. ACES2065-1
+    // (SMPTE ST 2065-1) has white (0.32168, 0.33767); ours is the xy of pbrt's illum-acesD60.
+    const Case cases[] = {
+        {&RgbColorSpace::rec2020(),
+         {{1.7166512, -0.3556708, -0.2533663},
+          {-0.6666844, 1.6164812, 0.0157685},
+          {0.0176399, -0.0427706, 0.9421031}},
+         3e-4},
+        {&RgbColorSpace::dci_p3(),
+         {{2.4934969, -0.9313836, -0.4027108},
+          {-0.8294890, 1.7626641, 0.0236247},
+          {0.0358458, -0.0761724, 0.9568845}},
+         4e-4},
+        {&RgbColorSpace::aces2065_1(),
+         {{1.0498110, 0.0, -0.0000975}, {-0.4959030, 1.3733130, 0.0982400}, {0.0, 0.0, 0.9912520}},
+         3e-4},
+    };
+    for (const Case& c : cases)
+        for (int col = 0; col < 3; ++col) {
+            Vec3d e;
+            e[col] = 1.0;
+            const Vec3d v = c.cs->to_rgb(e);
+            for (int r = 0; r < 3; ++r)
+                EXPECT_NEAR(v[r], c.m[r][col], c.tol) << c.cs->name() << " " << r << "," << col;
+        }
+    for (const std::string& n : RgbColorSpace::names()) {
+        const RgbColorSpace& cs = *RgbColorSpace::named(n);
+        expect_vec_near(cs.to_rgb(cs.white()), {1, 1, 1}, 1e-12, n);
+        expect_vec_near(cs.to_rgb(cs.to_xyz({0.3, 0.6, 0.9})), {0.3, 0.6, 0.9}, 1e-12, n);
+    }
+    const Vec3d w = RgbColorSpace::aces2065_1().white();
+    EXPECT_NEAR(w.x / (w.x + w.y + w.z), 0.32168, 1e-4);
+    EXPECT_NEAR(w.y / (w.x + w.y + w.z), 0.33767, 1e-4);
+}
+
+TEST(SpectralColorSpace, IlluminantsAndRgbIlluminantSpectra) {
+    // pbrt: the ACES space's illuminant is "illum-acesD60" (normalised), the others D65.
+    const RgbColorSpace& aces = RgbColorSpace::aces2065_1();
+    EXPECT_NEAR(aces.illuminant()->eval(560.0f), named_spectrum("illum-acesD60")->eval(560.0f),
+                1e-6);
+    EXPECT_NEAR(spectrum_to_photometric(*aces.illuminant()), kCieYIntegral, 1e-2);
+    EXPECT_EQ(RgbColorSpace::dci_p3().illuminant()->eval(480.0f),
+              RgbColorSpace::srgb().illuminant()->eval(480.0f));
+    // rgb L (1, 1, 1) in a space is its illuminant (2 · ½ · S) and renders as that space's white
+    for (const std::string& n : RgbColorSpace::names()) {
+        const RgbColorSpace& cs = *RgbColorSpace::named(n);
+        const auto s = rgb_illuminant_spectrum({1, 1, 1}, cs);
+        EXPECT_EQ(s->eval(612.0f), cs.illuminant()->eval(612.0f)) << n;
+        const double y = spectrum_to_photometric(*s);
+        expect_vec_near(cs.to_rgb(spectrum_to_xyz_sum(*s) / y), {1, 1, 1}, 2e-3, n);
+    }
+    // a colour renders as its rgb in its own space (round trip through that space's table)
+    const Vec3d rgb(0.2, 0.5, 0.8);
+    for (const std::string& n : RgbColorSpace::names()) {
+        const RgbColorSpace& cs = *RgbColorSpace::named(n);
+        const auto s = rgb_illuminant_spectrum(rgb, cs);
+        const double y = spectrum_to_photometric(*s);
+        expect_vec_near(cs.to_rgb(spectrum_to_xyz_sum(*s) / y), rgb, 3e-3, n);
+    }
 }
 
 }  // namespace
