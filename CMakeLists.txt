@@ -27,7 +27,6 @@ find_package(embree 3 REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
-find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's OpenImageIO CMake config names a missing OpenCV include dir; pkg-config works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
@@ -86,10 +85,21 @@ add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/genera
 target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR
-    PkgConfig::OIIO CLI11::CLI11 fmt::fmt assimp::assimp)
+    PkgConfig::OIIO CLI11::CLI11 fmt::fmt)
 
 add_executable(tessera ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_lib)
+
+# Micro benchmarks (Google Benchmark): tests/bench/<folder>_<file>_bench.cpp, one binary each.
+if(TESSERA_BUILD_BENCHMARKS)
+    find_package(benchmark REQUIRED)
+    file(GLOB TESSERA_BENCHES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/*_bench.cpp)
+    foreach(src ${TESSERA_BENCHES})
+        get_filename_component(name ${src} NAME_WE)
+        add_executable(tessera_${name} ${src})
+        target_link_libraries(tessera_${name} PRIVATE tessera_lib benchmark::benchmark)
+    endforeach()
+endif()
 
 if(TESSERA_BUILD_TESTS)
     enable_testing()

@@ -34,7 +34,7 @@ packages=(
     cmake g++ make pkg-config
     libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
     libcli11-dev libgtest-dev libgmock-dev libfmt-dev
-    libassimp-dev libtinyobjloader-dev libbenchmark-dev
+    libtinyobjloader-dev libbenchmark-dev
     povray povray-includes python3
 )
 

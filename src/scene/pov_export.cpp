@@ -316,6 +316,7 @@ class Exporter {
                 std::filesystem::path f = p.get_string("filename", "");
                 if (f.is_relative()) f = std::filesystem::path(s.loc.file).parent_path() / f;
                 md = load_ply(f.string());
+                triangulate_quads(md);  // POV-Ray has no bilinear patches
             }
             mesh(md, m, tex);
         } else {

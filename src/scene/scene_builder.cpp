@@ -397,7 +397,7 @@ private:
             // --- Shape "trianglemesh": point3 P; integer indices (optional for one triangle);
             // normal N; point2 uv. (vector3 S, integer faceIndices: accepted, unused.)
             // --- Shape "plymesh": string filename (ASCII or binary PLY, relative to the scene
-            // file; read with Assimp, polygons split as fans) — see scene/shape_factory.cpp.
+            // file; triangles, and quads as bilinear patches) — see scene/shape_factory.cpp.
             MeshData md;
             if (s.type == "plymesh") {
                 md = load_plymesh(s.params, s.loc);
@@ -417,6 +417,14 @@ private:
                 s.params.get_vector3s("S");
                 s.params.get_ints("faceIndices");
             }
+            // A PLY file's quads: bilinear patches made as "bilinearmesh" makes them, added after
+            // the triangles (pbrt-v4's order), one shape and area light per patch.
+            const auto add_quads = [&] {
+                for (auto& patch :
+                     make_bilinear_patches(md.p, md.quads, md.uv, md.n, to_world, reverse))
+                    add_analytic(std::move(patch));
+            };
+            if (md.indices.empty()) return add_quads();  // a PLY file of quads only
             TriangleMesh mesh;
             try {
                 mesh = make_triangle_mesh(to_world, reverse, md.p, md.indices, md.n, md.uv);
@@ -425,7 +433,7 @@ private:
             }
             if (proto >= 0) {
                 scene_->add_prototype_mesh(proto, std::move(mesh), mat, name, alpha);
-                return;
+                return add_quads();
             }
             std::function<SpectrumPtr(uint32_t)> per_tri;
             if (em && em->power > 0) {
@@ -436,6 +444,7 @@ private:
             }
             scene_->add_mesh(std::move(mesh), mat, em ? em->Le : nullptr, em ? em->two_sided : false,
                              name, per_tri, alpha);
+            add_quads();
         } else {
             unsupported(s, "Shape", "sphere, disk, cylinder, cone, paraboloid, hyperboloid, bilinearmesh, trianglemesh, plymesh");
         }

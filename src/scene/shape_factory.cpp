@@ -15,9 +15,15 @@
 //                       with its apex at the origin). Normals point away from the axis when
 //                       p1.z < p2.z, towards it otherwise (pbrt-v3's ∂p/∂u × ∂p/∂v).
 //   Shape "plymesh"     string filename (required; relative to the scene file's directory).
-//                       ASCII or binary PLY; polygons are fan-triangulated; per-vertex normals
-//                       and uv are used when present. "displacement" and "edgelength"
-//                       (displacement mapping) are rejected as unsupported.
+//                       PLY 1.0 ascii / binary_little_endian / binary_big_endian, any scalar,
+//                       count and index types (geometry/ply_mesh.h). vertex: x y z, optional
+//                       nx ny nz and uv (u v, s t, texture_u texture_v or texture_s texture_t);
+//                       face: vertex_indices (or vertex_index), optional face_indices (read,
+//                       unused). Triangles form a triangle mesh; quads become bilinear patches
+//                       as "bilinearmesh" makes them (face a b c d → corners p00 p10 p01 p11 =
+//                       a b d c, pbrt-v4), with their own area lights; N and uv apply to both.
+//                       Faces of other sizes are an error (pbrt-v4 skips them). "displacement"
+//                       and "edgelength" (displacement mapping) are rejected as unsupported.
 //   Shape "bilinearmesh" point3 P (required); integer indices, 4 per patch in pbrt's corner
 //                       order p00 p10 p01 p11 (so the boundary is p00→p10→p11→p01; optional
 //                       when P has exactly 4 points); point2 uv and normal N, one per P
@@ -196,10 +202,16 @@ std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_mesh(const ParamDict& 
     };
     count_matches("uv", uv.size());
     count_matches("N", N.size());
+    return make_bilinear_patches(P, indices, uv, N, world_from_object, reverse_orientation);
+}
 
+std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_patches(
+    const std::vector<Vec3f>& P, const std::vector<int>& indices, const std::vector<Vec2f>& uv,
+    const std::vector<Vec3f>& N, const Transform& world_from_object, bool reverse_orientation) {
     const bool flip = reverse_orientation != world_from_object.swaps_handedness();
     std::vector<std::unique_ptr<AnalyticShape>> patches;
-    for (size_t k = 0; k < indices.size(); k += 4) {
+    patches.reserve(indices.size() / 4);
+    for (size_t k = 0; k + 3 < indices.size(); k += 4) {
         BilinearPatchCorners c;
         std::array<Vec2f, 4> cuv;
         std::array<Vec3f, 4> cn;

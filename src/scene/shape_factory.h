@@ -36,6 +36,14 @@ std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_mesh(const ParamDict& 
                                                                const Transform& world_from_object,
                                                                bool reverse_orientation);
 
+/// The patches of object-space arrays the caller has validated (indices in [0, P.size()), 4
+/// per patch in pbrt's corner order p00 p10 p01 p11; uv and N empty or one per P), made exactly
+/// as for "bilinearmesh": world-space corners, N transformed as normals and negated for
+/// ReverseOrientation, one shape per patch. Used by "bilinearmesh" and by the quads of "plymesh".
+std::vector<std::unique_ptr<AnalyticShape>> make_bilinear_patches(
+    const std::vector<Vec3f>& P, const std::vector<int>& indices, const std::vector<Vec2f>& uv,
+    const std::vector<Vec3f>& N, const Transform& world_from_object, bool reverse_orientation);
+
 /// The object-space mesh of a `Shape "plymesh"` directive at `loc`: reads "string filename"
 /// (relative paths are relative to the directory of the scene file holding the parameter).
 /// Throws SceneError at `loc` when filename is missing or the file cannot be loaded (message
