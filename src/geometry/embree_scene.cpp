@@ -34,6 +34,18 @@ void bounds_callback(const RTCBoundsFunctionArguments* args) {
     write_bounds(*static_cast<const AnalyticShape*>(args->geometryUserPtr), args->bounds_o);
 }
 
+/// Records a user-geometry hit at t (our shapes compute their own surface point later, so u, v
+/// and Ng are placeholders).
+void store_user_hit(const RTCIntersectFunctionNArguments& args, RTCRayHit& rh, float t) {
+    rh.ray.tfar = t;
+    rh.hit.u = rh.hit.v = 0;
+    rh.hit.Ng_x = rh.hit.Ng_y = 0;
+    rh.hit.Ng_z = 1;
+    rh.hit.primID = args.primID;
+    rh.hit.geomID = args.geomID;
+    rh.hit.instID[0] = args.context->instID[0];
+}
+
 void intersect_callback(const RTCIntersectFunctionNArguments* args) {
     if (!args->valid[0]) return;
     const auto* shape = static_cast<const AnalyticShape*>(args->geometryUserPtr);
@@ -42,13 +54,7 @@ void intersect_callback(const RTCIntersectFunctionNArguments* args) {
     const Vec3f d{rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
     float t;
     if (!shape->intersect(o, d, rh->ray.tnear, rh->ray.tfar, t)) return;
-    rh->ray.tfar = t;
-    rh->hit.u = rh->hit.v = 0;
-    rh->hit.Ng_x = rh->hit.Ng_y = 0;
-    rh->hit.Ng_z = 1;
-    rh->hit.primID = args->primID;
-    rh->hit.geomID = args->geomID;
-    rh->hit.instID[0] = args->context->instID[0];
+    store_user_hit(*args, *rh, t);
 }
 
 void occluded_callback(const RTCOccludedFunctionNArguments* args) {
@@ -125,13 +131,7 @@ void masked_intersect_callback(const RTCIntersectFunctionNArguments* args) {
     const Vec3f d{rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
     float t;
     if (!masked_shape_hit(*ms, o, d, rh->ray.tnear, rh->ray.tfar, t)) return;
-    rh->ray.tfar = t;
-    rh->hit.u = rh->hit.v = 0;
-    rh->hit.Ng_x = rh->hit.Ng_y = 0;
-    rh->hit.Ng_z = 1;
-    rh->hit.primID = args->primID;
-    rh->hit.geomID = args->geomID;
-    rh->hit.instID[0] = args->context->instID[0];
+    store_user_hit(*args, *rh, t);
 }
 
 void masked_occluded_callback(const RTCOccludedFunctionNArguments* args) {
