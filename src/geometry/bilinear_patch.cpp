@@ -164,11 +164,18 @@ SurfacePoint BilinearPatchShape::surface_at(const Vec3f& o, const Vec3f& d, floa
     return point_at(u, v);
 }
 
-SurfacePoint BilinearPatchShape::point_at(double u, double v) const {
+SurfacePoint BilinearPatchShape::surface_at_without_derivatives(const Vec3f& o, const Vec3f& d,
+                                                                float t) const {
+    double u = 0.5, v = 0.5;
+    params_near(Vec3d(o), Vec3d(d), t, u, v);
+    return point_at(u, v, false);
+}
+
+SurfacePoint BilinearPatchShape::point_at(double u, double v, bool derivatives) const {
     SurfacePoint sp;
     sp.p = Vec3f(position(u, v));
     Vec3d dpdu = lerp2(v, p10_, p11_) - lerp2(v, p00_, p01_);
-    const Vec3d dpdv = lerp2(u, p01_, p11_) - lerp2(u, p00_, p10_);
+    Vec3d dpdv = lerp2(u, p01_, p11_) - lerp2(u, p00_, p10_);
     Vec3d n = cross(dpdu, dpdv);
     // At a collapsed corner or edge: the diagonals' cross product has the same orientation.
     if (!(length_squared(n) > 0)) n = cross(p11_ - p00_, p01_ - p10_);
@@ -176,19 +183,39 @@ SurfacePoint BilinearPatchShape::point_at(double u, double v) const {
     Vec3f ng = Vec3f(normalize(n));
     if (flip_) ng = -ng;
     sp.uv = {float(u), float(v)};
+    // pbrt-v4's reciprocal partials of (u, v) with respect to the texture (s, t) (identity
+    // without per-corner uv; zero where a partial of (s, t) vanishes).
+    double duds = 1, dudt = 0, dvds = 0, dvdt = 1;
     if (data_.uv) {
-        // pbrt-v4: uv interpolated bilinearly; ∂p/∂u becomes ∂p/∂s through the reciprocal
-        // partials of (s, t) (zero where a partial vanishes), when that leaves a valid frame.
+        // pbrt-v4: uv interpolated bilinearly; ∂p/∂u, ∂p/∂v become ∂p/∂s, ∂p/∂t (∂p/∂t turned
+        // to keep the orientation) when that leaves a valid frame.
         const auto& t = *data_.uv;
         sp.uv = lerp_uv(u, lerp_uv(v, t[0], t[2]), lerp_uv(v, t[1], t[3]));
         const Vec2f dstdu = lerp_uv(v, t[1], t[3]) - lerp_uv(v, t[0], t[2]);
         const Vec2f dstdv = lerp_uv(u, t[2], t[3]) - lerp_uv(u, t[0], t[1]);
         auto inv = [](float x) { return std::abs(x) < 1e-8f ? 0.0 : 1.0 / x; };
-        const Vec3d dpds = dpdu * inv(dstdu.x) + dpdv * inv(dstdv.x);
-        const Vec3d dpdt = dpdu * inv(dstdu.y) + dpdv * inv(dstdv.y);
-        if (length_squared(cross(dpds, dpdt)) > 0) dpdu = dpds;
+        duds = inv(dstdu.x);
+        dvds = inv(dstdv.x);
+        dudt = inv(dstdu.y);
+        dvdt = inv(dstdv.y);
+        const Vec3d dpds = dpdu * duds + dpdv * dvds;
+        Vec3d dpdt = dpdu * dudt + dpdv * dvdt;
+        if (length_squared(cross(dpds, dpdt)) > 0) {
+            if (dot(cross(dpdu, dpdv), cross(dpds, dpdt)) < 0) dpdt = -dpdt;
+            dpdu = dpds;
+            dpdv = dpdt;
+        }
     }
     sp.dpdu = Vec3f(dpdu);
+    sp.dpdv = Vec3f(dpdv);
+    // ∂n from the fundamental forms as pbrt-v4: first derivatives in (s, t), the one non-zero
+    // second derivative ∂²p/∂u∂v in (u, v), the result taken to (s, t) by the partials above.
+    if (derivatives) {
+        Vec3d dndu, dndv;
+        weingarten(dpdu, dpdv, {0, 0, 0}, (p00_ - p01_) + (p11_ - p10_), {0, 0, 0}, dndu, dndv);
+        sp.dndu = Vec3f(dndu * duds + dndv * dvds);
+        sp.dndv = Vec3f(dndu * dudt + dndv * dvdt);
+    }
     sp.ng = sp.ns = ng;
     if (data_.n) {
         const auto& c = *data_.n;
@@ -196,6 +223,14 @@ SurfacePoint BilinearPatchShape::point_at(double u, double v) const {
         if (length_squared(ns) > 0) {
             sp.ns = normalize(ns);
             sp.ng = face_forward(ng, sp.ns);
+            sp.tangents = ShadingTangents::kRotated;
+            if (derivatives) {
+                // The shading normal's derivatives are those of the interpolated corner normals.
+                const Vec3f nu = lerp2(v, c[1], c[3]) - lerp2(v, c[0], c[2]);
+                const Vec3f nv = lerp2(u, c[2], c[3]) - lerp2(u, c[0], c[1]);
+                sp.dndu = nu * float(duds) + nv * float(dvds);
+                sp.dndv = nu * float(dudt) + nv * float(dvdt);
+            }
         }
     }
     return sp;
@@ -214,7 +249,7 @@ ShapeSample BilinearPatchShape::sample_area(float u0, float u1) const {
     const double u = sample_linear(u0, w_[0] + w_[2], w_[1] + w_[3]);
     const double v = sample_linear(u1, lerp2(u, w_[0], w_[1]), lerp2(u, w_[2], w_[3]));
     ShapeSample s;
-    s.sp = point_at(u, v);
+    s.sp = point_at(u, v, false);
     s.pdf = float(pdf_area_at(u, v));
     return s;
 }

@@ -28,6 +28,10 @@ struct BilinearPatchCorners {
 /// ∂p/∂s. Area sampling draws (u, v) from the bilinear interpolation of |∂p/∂u × ∂p/∂v| at the
 /// corners (pbrt-v4's warp; uniform for parallelograms) and reports that exact density per unit
 /// area. Degenerate (zero-area) patches are never hit and sample with pdf 0. Immutable.
+/// dpdv, dndu, dndv as pbrt-v4: with per-corner uv ∂p/∂t (turned to keep the orientation), and
+/// ∂n from fundamental forms that mix (s, t) first with (u, v) second derivatives before
+/// converting to (s, t) — exact without uv, off by ∂t/∂v (∂n/∂s) and ∂s/∂u (∂n/∂t) for
+/// (s, t) = (a·u, b·v); with corner normals ∂n is that of their interpolation.
 class BilinearPatchShape final : public AnalyticShape {
   public:
     BilinearPatchShape(const BilinearPatchCorners& corners, bool flip);
@@ -45,9 +49,12 @@ class BilinearPatchShape final : public AnalyticShape {
     /// Nearest hit with t in (tmin, tmax), solved in double precision (see the .cpp).
     bool intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax, float& t) const override;
     SurfacePoint surface_at(const Vec3f& o, const Vec3f& d, float t) const override;
+    SurfacePoint surface_at_without_derivatives(const Vec3f& o, const Vec3f& d,
+                                                float t) const override;
 
-    /// Surface point at patch parameters (u, v) in [0, 1]².
-    SurfacePoint point_at(double u, double v) const;
+    /// Surface point at patch parameters (u, v) in [0, 1]²; without `derivatives` dndu and dndv
+    /// stay zero (area sampling for lights leaves them out).
+    SurfacePoint point_at(double u, double v, bool derivatives = true) const;
     /// Area density of sample_area at patch parameters (u, v) (0 where the patch is degenerate).
     double pdf_area_at(double u, double v) const;
 

@@ -91,6 +91,22 @@ bool centred_sphere_roots(const Vec3d& o, const Vec3d& d, double r, double& t0, 
     return true;
 }
 
+void weingarten(const Vec3d& dpdu, const Vec3d& dpdv, const Vec3d& d2pduu, const Vec3d& d2pduv,
+                const Vec3d& d2pdvv, Vec3d& dndu, Vec3d& dndv) {
+    dndu = dndv = {0, 0, 0};
+    const Vec3d c = cross(dpdu, dpdv);
+    const double cl = length(c);
+    if (!(cl > 0)) return;
+    const Vec3d n = c / cl;
+    const double E = dot(dpdu, dpdu), F = dot(dpdu, dpdv), G = dot(dpdv, dpdv);
+    const double e = dot(n, d2pduu), f = dot(n, d2pduv), g = dot(n, d2pdvv);
+    const double egf2 = E * G - F * F;
+    if (egf2 == 0) return;
+    const double inv = 1 / egf2;
+    dndu = dpdu * ((f * F - e * G) * inv) + dpdv * ((e * F - f * E) * inv);
+    dndv = dpdu * ((g * F - f * G) * inv) + dpdv * ((f * F - g * E) * inv);
+}
+
 double azimuth(const Vec3d& p) {
     double phi = std::atan2(p.y, p.x);
     if (phi < 0) phi += kTwoPi;
@@ -123,7 +139,7 @@ double QuadricShape::jacobian(const Vec3d& n) const {
     return det_ * length(to_world_.normal(n)) / length(n);
 }
 
-SurfacePoint QuadricShape::to_world_point(const Local& l) const {
+SurfacePoint QuadricShape::to_world_point(const Local& l, bool derivatives) const {
     SurfacePoint sp;
     sp.p = Vec3f(to_world_.point(l.p));
     Vec3f n = Vec3f(normalize(to_world_.normal(l.n)));
@@ -131,13 +147,18 @@ SurfacePoint QuadricShape::to_world_point(const Local& l) const {
     sp.ng = sp.ns = n;
     sp.uv = l.uv;
     sp.dpdu = Vec3f(to_world_.vector(l.dpdu));
+    if (derivatives) {
+        sp.dpdv = Vec3f(to_world_.vector(l.dpdv));
+        sp.dndu = Vec3f(to_world_.normal(l.dndu));
+        sp.dndv = Vec3f(to_world_.normal(l.dndv));
+    }
     return sp;
 }
 
 ShapeSample QuadricShape::sample_area(float u0, float u1) const {
     const Local l = local_at(sample_local(u0, u1));
     ShapeSample s;
-    s.sp = to_world_point(l);
+    s.sp = to_world_point(l, false);
     s.pdf = similarity_ ? 1 / area_ : float(1 / (local_area() * jacobian(l.n)));
     return s;
 }
@@ -180,9 +201,19 @@ bool QuadricShape::intersect(const Vec3f& o, const Vec3f& d, float tmin, float t
     return true;
 }
 
+SurfacePoint QuadricShape::world_point_at(const Vec3d& pw, bool derivatives) const {
+    Local l = local_at(to_object_.point(pw));
+    if (derivatives) local_derivatives(l);
+    return to_world_point(l, derivatives);
+}
+
 SurfacePoint QuadricShape::surface_at(const Vec3f& o, const Vec3f& d, float t) const {
-    const Vec3d pw = Vec3d(o) + Vec3d(d) * double(t);
-    return to_world_point(local_at(to_object_.point(pw)));
+    return world_point_at(Vec3d(o) + Vec3d(d) * double(t), true);
+}
+
+SurfacePoint QuadricShape::surface_at_without_derivatives(const Vec3f& o, const Vec3f& d,
+                                                          float t) const {
+    return world_point_at(Vec3d(o) + Vec3d(d) * double(t), false);
 }
 
 // --- Disk -----------------------------------------------------------------------------------
@@ -218,6 +249,12 @@ QuadricShape::Local DiskShape::local_at(const Vec3d& p) const {
     l.uv = {float(azimuth(p) / phimax_), float((radius_ - rho) / (radius_ - inner_))};
     l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
+}
+
+void DiskShape::local_derivatives(Local& l) const {
+    // v runs inwards: ∂p/∂v = (inner − radius)·(cos φ, sin φ, 0); flat, so ∂n = 0.
+    const double phi = azimuth(l.p);
+    l.dpdv = Vec3d{std::cos(phi), std::sin(phi), 0} * (inner_ - radius_);
 }
 
 Vec3d DiskShape::sample_local(double u0, double u1) const {
@@ -266,6 +303,12 @@ QuadricShape::Local CylinderShape::local_at(const Vec3d& p) const {
     l.uv = {float(azimuth(l.p) / phimax_), float((l.p.z - zmin_) / (zmax_ - zmin_))};
     l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
+}
+
+void CylinderShape::local_derivatives(Local& l) const {
+    l.dpdv = {0, 0, zmax_ - zmin_};
+    weingarten(l.dpdu, l.dpdv, Vec3d{l.p.x, l.p.y, 0} * -sqr(phimax_), {0, 0, 0}, {0, 0, 0}, l.dndu,
+               l.dndv);
 }
 
 Vec3d CylinderShape::sample_local(double u0, double u1) const {
@@ -321,6 +364,14 @@ QuadricShape::Local ConeShape::local_at(const Vec3d& p) const {
     return l;
 }
 
+void ConeShape::local_derivatives(Local& l) const {
+    // pbrt-v3: p = (r(1 − v) cos φ, r(1 − v) sin φ, v·h), so ∂p/∂v = (−r cos φ, −r sin φ, h).
+    const double phi = azimuth(l.p), c = std::cos(phi), sn = std::sin(phi);
+    l.dpdv = {-radius_ * c, -radius_ * sn, height_};
+    weingarten(l.dpdu, l.dpdv, Vec3d{l.p.x, l.p.y, 0} * -sqr(phimax_),
+               Vec3d{sn, -c, 0} * (phimax_ * radius_), {0, 0, 0}, l.dndu, l.dndv);
+}
+
 Vec3d ConeShape::sample_local(double u0, double u1) const {
     // The circumference is ∝ w = 1 − z/h, so the density of w is 2w: w = √u0.
     const double w = std::sqrt(u0);
@@ -372,6 +423,21 @@ QuadricShape::Local ParaboloidShape::local_at(const Vec3d& p) const {
     l.uv = {float(azimuth(l.p) / phimax_), float((z - zmin_) / (zmax_ - zmin_))};
     l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
+}
+
+void ParaboloidShape::local_derivatives(Local& l) const {
+    // pbrt-v3: ρ = √(z/k), z = zmin + v·Δz; ∂ρ/∂z = ρ/(2z) is singular at the apex (z = 0),
+    // where ∂p/∂v keeps only its z part and ∂n is left zero.
+    const double dz = zmax_ - zmin_, z = l.p.z;
+    if (z > 0) {
+        const Vec3d xy{l.p.x, l.p.y, 0};
+        l.dpdv = xy * (dz / (2 * z)) + Vec3d{0, 0, dz};
+        weingarten(l.dpdu, l.dpdv, xy * -sqr(phimax_),
+                   Vec3d{-l.p.y, l.p.x, 0} * (dz * phimax_ / (2 * z)),
+                   xy * (-dz * dz / (4 * z * z)), l.dndu, l.dndv);
+    } else {
+        l.dpdv = {0, 0, dz};
+    }
 }
 
 Vec3d ParaboloidShape::sample_local(double u0, double u1) const {
@@ -467,6 +533,18 @@ QuadricShape::Local HyperboloidShape::local_at(const Vec3d& p) const {
     l.uv = {float(phi / phimax_), float(s)};
     l.dpdu = azimuthal_dpdu(l.p, phimax_);
     return l;
+}
+
+void HyperboloidShape::local_derivatives(Local& l) const {
+    // p = Rz(φ)·lerp(v, p1, p2): ∂p/∂v = Rz(φ)·(p2 − p1), ∂²p/∂u∂v = φmax·ẑ × ∂p/∂v, with φ the
+    // angle that turns the segment's point at this height onto p (as local_at finds it).
+    const double s = std::clamp((l.p.z - p1_.z) / dz_, 0.0, 1.0);
+    const double rx = qx_ + s * ex_, ry = qy_ + s * ey_;
+    const double phi = azimuth({l.p.x * rx + l.p.y * ry, rx * l.p.y - l.p.x * ry, 0});
+    const double c = std::cos(phi), sn = std::sin(phi);
+    l.dpdv = {ex_ * c - ey_ * sn, ex_ * sn + ey_ * c, dz_};
+    weingarten(l.dpdu, l.dpdv, Vec3d{l.p.x, l.p.y, 0} * -sqr(phimax_),
+               Vec3d{-l.dpdv.y, l.dpdv.x, 0} * phimax_, {0, 0, 0}, l.dndu, l.dndv);
 }
 
 Vec3d HyperboloidShape::sample_local(double u0, double u1) const {

@@ -27,6 +27,13 @@ inline Vec3d azimuthal_dpdu(const Vec3d& p, double phimax) {
     return {-phimax * p.y, phimax * p.x, 0};
 }
 
+/// ∂n/∂u and ∂n/∂v of the unit normal normalize(dpdu × dpdv) of a surface with these first and
+/// second partial derivatives (the Weingarten equations, from the first and second fundamental
+/// forms, as pbrt-v4's quadrics and bilinear patches compute them). Zero where dpdu × dpdv or
+/// EG − F² vanishes.
+void weingarten(const Vec3d& dpdu, const Vec3d& dpdv, const Vec3d& d2pduu, const Vec3d& d2pduv,
+                const Vec3d& d2pdvv, Vec3d& dndu, Vec3d& dndv);
+
 /// Base of every quadric: the shape is defined in object space and placed by an affine
 /// object-to-world transform. Rays are intersected in object space (an affine map preserves the
 /// ray parameter t). Normals are the object-space orientation normal transformed as a normal,
@@ -43,7 +50,8 @@ class QuadricShape : public AnalyticShape {
   public:
     /// World area in world units² (exact for similarity transforms, see class comment).
     float area() const override { return area_; }
-    /// Point from a uniform object-space sample; pdf in area measure (see class comment).
+    /// Point from a uniform object-space sample; pdf in area measure (see class comment). Its
+    /// dpdv, dndu, dndv are left zero (lights need none).
     ShapeSample sample_area(float u0, float u1) const override;
     /// Solid-angle density at ref of sample_solid_angle (the default: area sampling converted
     /// by dist²/|cos θ|), consistent with sample_area's position-dependent density.
@@ -54,21 +62,27 @@ class QuadricShape : public AnalyticShape {
     void bounds(Vec3f& lo, Vec3f& hi) const override;
     /// Nearest unclipped hit with t in (tmin, tmax); world t (d need not be normalised).
     bool intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax, float& t) const override;
-    /// Surface data at o + t·d, reprojected onto the exact surface; uv as pbrt.
+    /// Surface data at o + t·d, reprojected onto the exact surface; uv and derivatives as pbrt.
     SurfacePoint surface_at(const Vec3f& o, const Vec3f& d, float t) const override;
+    SurfacePoint surface_at_without_derivatives(const Vec3f& o, const Vec3f& d,
+                                                float t) const override;
 
     const Transform& object_to_world() const { return to_world_; }
     /// True when the transform is a similarity (area exact, sampling uniform).
     bool is_similarity() const { return similarity_; }
 
   protected:
-    /// Object-space surface point, its (unnormalised, non-zero) orientation normal, uv and
-    /// ∂p/∂u (pbrt's: u = φ/φmax, see azimuthal_dpdu).
+    /// Object-space surface point, its (unnormalised, non-zero) orientation normal, uv, ∂p/∂u
+    /// (pbrt's: u = φ/φmax, see azimuthal_dpdu), and — filled by local_derivatives only — ∂p/∂v
+    /// and the normal's derivatives (pbrt-v3/v4's parameterisations; zero at a singular point of
+    /// the parameterisation, e.g. an apex).
     struct Local {
         Vec3d p;
         Vec3d n;
         Vec2f uv;
         Vec3d dpdu;
+        Vec3d dpdv;
+        Vec3d dndu, dndv;
     };
 
     QuadricShape(const Transform& object_to_world, bool flip);
@@ -80,6 +94,8 @@ class QuadricShape : public AnalyticShape {
                                  double& t) const = 0;
     /// Projects a point near the surface onto it and returns normal and uv there.
     virtual Local local_at(const Vec3d& p) const = 0;
+    /// Fills dpdv, dndu, dndv of a point local_at returned (only ray hits need them: bump maps).
+    virtual void local_derivatives(Local& l) const = 0;
     /// Point uniformly distributed in object-space area for (u0, u1) uniform in [0,1)².
     virtual Vec3d sample_local(double u0, double u1) const = 0;
     /// Object-space area.
@@ -87,8 +103,12 @@ class QuadricShape : public AnalyticShape {
     virtual void local_bounds(Vec3d& lo, Vec3d& hi) const = 0;
 
     /// World surface point of an object-space one (normal transformed, normalised, flipped;
-    /// dpdu transformed as a vector).
-    SurfacePoint to_world_point(const Local& l) const;
+    /// dpdu, dpdv transformed as vectors; dndu, dndv as normals, unnormalised and never flipped,
+    /// as pbrt-v4 transforms a SurfaceInteraction).
+    SurfacePoint to_world_point(const Local& l, bool derivatives) const;
+    /// The surface point nearest-by-projection to a world point, as surface_at returns it;
+    /// without `derivatives` dpdv, dndu, dndv stay zero (light sampling needs none).
+    SurfacePoint world_point_at(const Vec3d& pw, bool derivatives) const;
     /// World area per object area at a point with object normal n.
     double jacobian(const Vec3d& n) const;
 
@@ -112,6 +132,7 @@ class DiskShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;
@@ -131,6 +152,7 @@ class CylinderShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;
@@ -150,6 +172,7 @@ class ConeShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;
@@ -169,6 +192,7 @@ class ParaboloidShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;
@@ -193,6 +217,7 @@ class HyperboloidShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;

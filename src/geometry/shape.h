@@ -2,9 +2,20 @@
 // for ray casting through Embree user geometry. All shapes live in world space and are immutable.
 #pragma once
 
+#include <cstdint>
+
 #include "core/math.h"
 
 namespace tessera {
+
+/// How pbrt-v4 derives a point's shading tangents (its shading.dpdu and shading.dpdv, where bump
+/// and normal maps start) from dpdu, dpdv and the normals; materials/bump.h computes them.
+enum class ShadingTangents : uint8_t {
+    kSurface,    ///< dpdu and dpdv themselves (analytic shapes, meshes without shading normals)
+    kProjected,  ///< triangles with per-vertex normals: t = ns × dpdu, s = t × ns
+    kRotated,    ///< bilinear patches with per-corner normals: dpdu, dpdv turned by the
+                 ///< rotation that takes ng to ns
+};
 
 /// A point on a surface as the integrators see it.
 struct SurfacePoint {
@@ -13,6 +24,16 @@ struct SurfacePoint {
     Vec3f ns;  ///< unit shading normal, same hemisphere as ng
     Vec2f uv;  ///< surface parameterisation
     Vec3f dpdu{0, 0, 0};  ///< ∂p/∂u (not normalised; zero where a shape has no u direction)
+    Vec3f dpdv{0, 0, 0};  ///< ∂p/∂v, as dpdu (pbrt-v4's conventions per shape)
+    /// ∂n/∂u and ∂n/∂v of the shading normal (pbrt-v4's shading.dndu/dndv, which bump mapping's
+    /// d·∂n/∂u term uses): the derivative of the unit surface normal (Weingarten equations) on
+    /// analytic shapes and bilinear patches, of the interpolated vertex normal where a mesh has
+    /// normals, zero on flat triangles and disks. World space as pbrt-v4 transforms them: as
+    /// normals (inverse transpose, not normalised), and not negated when ng is flipped. Hits on
+    /// materials with bump or normal maps carry dpdv, dndu, dndv; other hits and light samples
+    /// may leave them zero (AnalyticShape::surface_at_without_derivatives).
+    Vec3f dndu{0, 0, 0}, dndv{0, 0, 0};
+    ShadingTangents tangents = ShadingTangents::kSurface;
 };
 
 /// The shading frame of a surface point: z = ns, x along dpdu (arbitrary when dpdu is zero).
@@ -46,6 +67,12 @@ public:
     virtual bool intersect(const Vec3f& o, const Vec3f& d, float tmin, float tmax, float& t) const = 0;
     /// Surface data at a hit found by intersect (p = o + t·d).
     virtual SurfacePoint surface_at(const Vec3f& o, const Vec3f& d, float t) const = 0;
+    /// surface_at where dpdv, dndu, dndv may be left zero to save work (a hit whose material
+    /// maps no shading, an alpha test). Default: surface_at.
+    virtual SurfacePoint surface_at_without_derivatives(const Vec3f& o, const Vec3f& d,
+                                                        float t) const {
+        return surface_at(o, d, t);
+    }
 };
 
 /// An area density at the surface point `on` converted to solid angle at `ref`:

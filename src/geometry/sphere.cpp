@@ -98,6 +98,19 @@ QuadricShape::Local SphereShape::local_at(const Vec3d& p) const {
     return l;
 }
 
+void SphereShape::local_derivatives(Local& l) const {
+    // pbrt-v4: θ = θ(zmin) + v·Δθ, so ∂p/∂v = Δθ·(z cos φ, z sin φ, −r sin θ). At a pole φ is
+    // undefined (pbrt divides by zero there); take φ = 0.
+    const double dtheta = theta_zmax_ - theta_zmin_;
+    const double rxy = std::sqrt(l.p.x * l.p.x + l.p.y * l.p.y);
+    const double cphi = rxy > 0 ? l.p.x / rxy : 1, sphi = rxy > 0 ? l.p.y / rxy : 0;
+    const double sin_theta = std::sqrt(std::max(0.0, 1 - sqr(l.p.z / radius_)));
+    l.dpdv = Vec3d{l.p.z * cphi, l.p.z * sphi, -radius_ * sin_theta} * dtheta;
+    weingarten(l.dpdu, l.dpdv, Vec3d{l.p.x, l.p.y, 0} * -sqr(phimax_),
+               Vec3d{-sphi, cphi, 0} * (dtheta * l.p.z * phimax_), l.p * -sqr(dtheta), l.dndu,
+               l.dndv);
+}
+
 Vec3d SphereShape::sample_local(double u0, double u1) const {
     // Archimedes: the area between two heights is proportional to their difference.
     const double z = zmax_ - u0 * (zmax_ - zmin_);
@@ -138,7 +151,7 @@ bool SphereShape::sample_solid_angle(const Vec3f& ref, float u0, float u1, Shape
         t = t0;
     else
         t = dot(centre_ - ref, w);  // grazing: closest point of the line
-    out.sp = surface_at(ref, w, t);
+    out.sp = world_point_at(Vec3d(ref) + Vec3d(w) * double(t), false);
     out.pdf = 1 / (2 * kPi * one_minus_cos_max);
     return true;
 }

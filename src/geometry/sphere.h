@@ -45,6 +45,7 @@ class SphereShape final : public QuadricShape {
     bool intersect_local(const Vec3d& o, const Vec3d& d, double tmin, double tmax,
                          double& t) const override;
     Local local_at(const Vec3d& p) const override;
+    void local_derivatives(Local& l) const override;
     Vec3d sample_local(double u0, double u1) const override;
     double local_area() const override;
     void local_bounds(Vec3d& lo, Vec3d& hi) const override;

@@ -50,24 +50,63 @@ float TriangleMesh::triangle_area(uint32_t tri) const {
     return 0.5f * length(cross(p1 - p0, p2 - p0));
 }
 
-Vec3f TriangleMesh::triangle_dpdu(uint32_t tri) const {
+void TriangleMesh::triangle_derivatives(uint32_t tri, Vec3f& dpdu, Vec3f& dpdv) const {
     const uint32_t i0 = indices[3 * tri], i1 = indices[3 * tri + 1], i2 = indices[3 * tri + 2];
     const Vec3f dp02 = p[i0] - p[i2], dp12 = p[i1] - p[i2];
     if (!uv.empty()) {
-        // pbrt-v4: solve dp02 = duv02.x·∂p/∂u + duv02.y·∂p/∂v (and the same for 12) for ∂p/∂u.
+        // pbrt-v4: solve dp02 = duv02.x·∂p/∂u + duv02.y·∂p/∂v (and the same for 12).
         const Vec2f duv02 = uv[i0] - uv[i2], duv12 = uv[i1] - uv[i2];
         const float det = duv02.x * duv12.y - duv02.y * duv12.x;
         if (std::abs(det) >= 1e-9f) {
-            const Vec3f dpdu = (dp02 * duv12.y - dp12 * duv02.y) / det;
-            const Vec3f dpdv = (dp12 * duv02.x - dp02 * duv12.x) / det;
-            if (length_squared(cross(dpdu, dpdv)) > 0) return dpdu;
+            dpdu = (dp02 * duv12.y - dp12 * duv02.y) / det;
+            dpdv = (dp12 * duv02.x - dp02 * duv12.x) / det;
+            if (length_squared(cross(dpdu, dpdv)) > 0) return;
         }
     } else if (length_squared(cross(dp02, dp12)) > 0) {
-        return p[i1] - p[i0];  // what the solve gives for pbrt's default uvs
+        // What the solve gives for pbrt's default uvs (0,0), (1,0), (1,1).
+        dpdu = p[i1] - p[i0];
+        dpdv = p[i2] - p[i1];
+        return;
     }
-    // Degenerate uv or triangle: any tangent of the geometric normal.
-    const Vec3f n = cross(dp02, dp12);
-    return length_squared(n) > 0 ? Frame::from_normal(normalize(n)).s : Vec3f{1, 0, 0};
+    // Degenerate uv or triangle: pbrt-v4's coordinate system about cross(p2 − p0, p1 − p0).
+    const Vec3f n = cross(p[i2] - p[i0], p[i1] - p[i0]);
+    if (!(length_squared(n) > 0)) {
+        dpdu = {1, 0, 0};
+        dpdv = {0, 1, 0};
+        return;
+    }
+    const Frame f = Frame::from_normal(normalize(n));
+    dpdu = f.s;
+    dpdv = f.t;
+}
+
+Vec3f TriangleMesh::triangle_dpdu(uint32_t tri) const {
+    Vec3f dpdu, dpdv;
+    triangle_derivatives(tri, dpdu, dpdv);
+    return dpdu;
+}
+
+void TriangleMesh::normal_derivatives(uint32_t tri, Vec3f& dndu, Vec3f& dndv) const {
+    dndu = dndv = {0, 0, 0};
+    if (n.empty()) return;
+    const uint32_t i0 = indices[3 * tri], i1 = indices[3 * tri + 1], i2 = indices[3 * tri + 2];
+    // The same solve as for ∂p/∂u, ∂p/∂v, on the vertex normals (pbrt-v4).
+    const Vec2f uv0 = uv.empty() ? Vec2f{0, 0} : uv[i0], uv1 = uv.empty() ? Vec2f{1, 0} : uv[i1],
+                uv2 = uv.empty() ? Vec2f{1, 1} : uv[i2];
+    const Vec2f duv02 = uv0 - uv2, duv12 = uv1 - uv2;
+    const float det = duv02.x * duv12.y - duv02.y * duv12.x;
+    if (std::abs(det) < 1e-9f) {
+        // pbrt-v4's fallback: an (unnormalised) coordinate system about the normals' variation.
+        const Vec3f dn = cross(n[i2] - n[i0], n[i1] - n[i0]);
+        if (length_squared(dn) == 0) return;
+        const Frame f = Frame::from_normal(dn);
+        dndu = f.s;
+        dndv = f.t;
+        return;
+    }
+    const Vec3f dn1 = n[i0] - n[i2], dn2 = n[i1] - n[i2];
+    dndu = (dn1 * duv12.y - dn2 * duv02.y) / det;
+    dndv = (dn2 * duv02.x - dn1 * duv12.x) / det;
 }
 
 SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
@@ -82,6 +121,8 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
         ns = l > 0 ? ns / l : (flip_normals ? -ng : ng);
         ng = face_forward(ng, ns);
         sp.ns = ns;
+        sp.tangents = ShadingTangents::kProjected;
+        normal_derivatives(tri, sp.dndu, sp.dndv);
     } else {
         if (flip_normals) ng = -ng;
         sp.ns = ng;
@@ -92,7 +133,7 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
     } else {
         sp.uv = {b1 + b2, b2};  // pbrt-v4's default uvs (0,0), (1,0), (1,1)
     }
-    sp.dpdu = triangle_dpdu(tri);
+    triangle_derivatives(tri, sp.dpdu, sp.dpdv);
     return sp;
 }
 

@@ -24,10 +24,16 @@ struct TriangleMesh {
     /// Surface data at barycentrics (b1, b2) of triangle `tri` (Embree's u, v).
     SurfacePoint surface_at(uint32_t tri, float b1, float b2) const;
     float triangle_area(uint32_t tri) const;
-    /// ∂p/∂u of triangle `tri` as pbrt-v4 computes it: from the vertex uv, or from pbrt's
-    /// default uv (0,0), (1,0), (1,1) (which gives p1 − p0) when the mesh has none; any tangent
-    /// when the uv or the triangle is degenerate. World space, not normalised.
-    Vec3f triangle_dpdu(uint32_t tri) const;
+    /// ∂p/∂u and ∂p/∂v of triangle `tri` as pbrt-v4 computes them: from the vertex uv, or from
+    /// pbrt's default uv (0,0), (1,0), (1,1) (which gives p1 − p0, p2 − p1) when the mesh has
+    /// none; pbrt's coordinate system about cross(p2 − p0, p1 − p0) when the uv or the triangle
+    /// is degenerate. World space, not normalised.
+    void triangle_derivatives(uint32_t tri, Vec3f& dpdu, Vec3f& dpdv) const;
+    Vec3f triangle_dpdu(uint32_t tri) const;  ///< the dpdu of triangle_derivatives
+    /// ∂n/∂u, ∂n/∂v of the interpolated vertex normal (zero without normals), by pbrt-v4's solve
+    /// over the same uv. pbrt differentiates the normals as transformed (not normalised); ours
+    /// are unit, which is the same for unit normals under a rigid transform.
+    void normal_derivatives(uint32_t tri, Vec3f& dndu, Vec3f& dndv) const;
 };
 
 /// Builds a world-space mesh from object-space data (validates indices; throws

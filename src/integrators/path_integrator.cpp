@@ -103,7 +103,9 @@ public:
             }
             const Material* mat = hit.material;
             if (!mat) break;
-            const SurfacePoint& sp = hit.sp;
+            SurfacePoint mapped;  // bump/normal maps replace the shading frame
+            const SurfacePoint& sp =
+                mat->maps_shading() ? (mapped = mat->shading_point(hit.sp, wo)) : hit.sp;
             const int d = depth - 1;
             // Next-event estimation: one light chosen by power.
             if (!mat->is_specular() && !lights.empty()) {
@@ -201,7 +203,9 @@ public:
             if (hit.light) L += beta * hit.light->L(hit.sp, wo, wl);
             const Material* mat = hit.material;
             if (!mat || depth == max_depth_) break;
-            const SurfacePoint& sp = hit.sp;
+            SurfacePoint mapped;  // bump/normal maps replace the shading frame
+            const SurfacePoint& sp =
+                mat->maps_shading() ? (mapped = mat->shading_point(hit.sp, wo)) : hit.sp;
             if (mat->is_specular()) {
                 BsdfSample bs;
                 if (!mat->sample(sp, wo, rng.get(depth, BounceDim::kBsdfComponent),
@@ -249,8 +253,8 @@ public:
         out.aov = Vec3f{0, 0, 0};
         SurfaceHit hit;
         if (!scene.intersect(ray, hit)) return;
-        if (kind_ == "normal") {
-            out.aov = hit.sp.ns;
+        if (kind_ == "normal") {  // the shading normal, bump- or normal-mapped
+            out.aov = hit.material ? hit.material->shading_point(hit.sp, -ray.d).ns : hit.sp.ns;
         } else if (kind_ == "depth") {
             const float z = scene.camera().camera_depth(hit.sp.p);
             out.aov = Vec3f{z, z, z};
@@ -260,9 +264,10 @@ public:
             Vec3d xyz{0, 0, 0};
             const Spectrum& d65 = cie_d65();
             SampledWavelengths wl4;
+            const SurfacePoint shaded = hit.material->shading_point(hit.sp, -ray.d);
             for (int l0 = int(kLambdaMin); l0 <= int(kLambdaMax); l0 += kSpectrumSamples) {
                 for (int i = 0; i < kSpectrumSamples; ++i) wl4.lambda[i] = float(l0 + i);
-                const SampledSpectrum a = hit.material->albedo(hit.sp, wl4);
+                const SampledSpectrum a = hit.material->albedo(shaded, wl4);
                 for (int i = 0; i < kSpectrumSamples && l0 + i <= int(kLambdaMax); ++i)
                     xyz += cie_xyz_bar(l0 + i) * (double(a[i]) * d65.eval(float(l0 + i)));
             }

@@ -156,13 +156,21 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         if (g.mesh) {
             sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
         } else {
-            sp = g.shape->surface_at(inst.instance_from_world.point(ray.o),
-                                     inst.instance_from_world.vector(ray.d), rh.t);
+            const Vec3f o = inst.instance_from_world.point(ray.o);
+            const Vec3f d = inst.instance_from_world.vector(ray.d);
+            // dpdv, dndu, dndv only for bump and normal maps (they cost a hit on a quadric).
+            sp = g.material && g.material->maps_shading()
+                     ? g.shape->surface_at(o, d, rh.t)
+                     : g.shape->surface_at_without_derivatives(o, d, rh.t);
         }
         hit.sp.p = inst.world_from_instance.point(sp.p);
         hit.sp.ng = normalize(inst.world_from_instance.normal(sp.ng));
         hit.sp.ns = normalize(inst.world_from_instance.normal(sp.ns));
         hit.sp.dpdu = inst.world_from_instance.vector(sp.dpdu);  // a tangent: as a vector
+        hit.sp.dpdv = inst.world_from_instance.vector(sp.dpdv);
+        hit.sp.dndu = inst.world_from_instance.normal(sp.dndu);  // as pbrt-v4: as normals
+        hit.sp.dndv = inst.world_from_instance.normal(sp.dndv);
+        hit.sp.tangents = sp.tangents;
         hit.sp.uv = sp.uv;
         return true;
     }
@@ -176,7 +184,9 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
         hit.light = g.lights.empty() ? nullptr : g.lights[rh.prim_id];
     } else {
-        hit.sp = g.shape->surface_at(ray.o, ray.d, rh.t);
+        hit.sp = g.material && g.material->maps_shading()
+                     ? g.shape->surface_at(ray.o, ray.d, rh.t)
+                     : g.shape->surface_at_without_derivatives(ray.o, ray.d, rh.t);
         hit.light = g.lights.empty() ? nullptr : g.lights[0];
     }
     return true;

@@ -27,6 +27,17 @@ struct BsdfSample {
 class Material {
 public:
     virtual ~Material() = default;
+    /// The point at which this material's BSDF is evaluated at a hit `sp` seen from wo: sp
+    /// itself, or sp with its shading normal and tangents (ns, dpdu, dpdv) replaced by a bump or
+    /// normal map (pbrt-v4's GetBSDF: a mix first picks its material, then that material's map
+    /// applies); p, ng and uv are kept. Integrators call it once per vertex and pass the result
+    /// to f, pdf, sample and albedo, and take their cosines with its ns.
+    virtual SurfacePoint shading_point(const SurfacePoint& sp, const Vec3f& /*wo*/) const {
+        return sp;
+    }
+    /// False when shading_point is the identity everywhere (no bump or normal map): callers may
+    /// skip it, and hits need no dpdv, dndu, dndv.
+    virtual bool maps_shading() const { return false; }
     /// f(wo, wi), W·sr⁻¹ per W, no cosine. Delta lobes contribute 0 here.
     virtual SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                               const SampledWavelengths& wl) const = 0;

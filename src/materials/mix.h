@@ -27,6 +27,11 @@ class MixMaterial final : public Material {
     /// The material used at (sp, wo) (a nested mix is resolved further by its own calls).
     const Material& choose(const SurfacePoint& sp, const Vec3f& wo) const;
 
+    /// The chosen material's (the choice depends on p, uv and wo only, which it keeps).
+    SurfacePoint shading_point(const SurfacePoint& sp, const Vec3f& wo) const override {
+        return choose(sp, wo).shading_point(sp, wo);
+    }
+    bool maps_shading() const override { return a_->maps_shading() || b_->maps_shading(); }
     SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                       const SampledWavelengths& wl) const override {
         return choose(sp, wo).f(sp, wo, wi, wl);

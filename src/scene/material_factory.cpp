@@ -12,6 +12,21 @@
 //   elsewhere; negative texture values count as 0. Light sampling stays on for a textured
 //   roughness (it is not smooth everywhere; at its smooth points f = 0). Values must be ≥ 0.
 //
+// Every material but "mix" (pbrt-v4) — bump and normal mapping (materials/bump.h):
+//   float|texture displacement  none  height d along the normal (a float texture, or a
+//                               constant): the shading normal becomes that of the displaced
+//                               surface, ∂p/∂u + ∂d/∂u·n + d·∂n/∂u (and the same in v), ∂d/∂u
+//                               by a finite difference over 0.0005 in u (and v) — pbrt-v4's
+//                               step for rays without differentials; Tessera has none, so
+//                               bump detail finer than ~0.001 in uv is not smoothed as pbrt's
+//                               camera-ray footprint would. A constant d keeps the d·∂n/∂u
+//                               term (it bends normals on curved surfaces), as pbrt-v4.
+//   string normalmap  ""        an image of tangent-space normals 2·rgb − 1 in the frame
+//                               (∂p/∂u, n × ∂p/∂u, n), read linearly (8-bit: code/255),
+//                               repeat-wrapped, bilinear, uv (0, 0) at its bottom-left;
+//                               relative to the scene file that names it. Wins over
+//                               displacement when both are given (pbrt-v4).
+//
 // Material "diffuse" (Lambertian):
 //   spectrum|rgb|texture reflectance  0.5   clamped to [0, 1] per wavelength
 //
@@ -120,6 +135,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "materials/bump.h"
 #include "materials/conductor.h"
 #include "materials/dielectric.h"
 #include "materials/diffuse.h"
@@ -449,6 +465,43 @@ MaterialPtr make_diffuse_transmission(const ParamDict& p, const TextureLookup& t
     return std::make_shared<DiffuseTransmissionMaterial>(std::move(r), std::move(t), scale);
 }
 
+/// "displacement" and "normalmap" (every material type but mix, as pbrt-v4): m wrapped in a
+/// BumpMaterial when either is given; m itself otherwise.
+MaterialPtr with_shading_map(MaterialPtr m, const ParamDict& p, const TextureLookup& textures) {
+    SpectrumTexturePtr displacement;
+    if (const Param* d = p.find("displacement")) {
+        if (d->type == "texture")
+            displacement = lookup_texture(p, "displacement", textures, TextureKind::kFloat);
+        else if (d->type == "float")
+            displacement = constant_texture(
+                std::make_shared<ConstantSpectrum>(p.get_float("displacement", 0)));
+        else
+            p.fail(*d, "must be a float or the name of a float texture");
+    }
+    std::shared_ptr<const ImageSpectrumTexture> normal_map;
+    if (p.has("normalmap")) {
+        const Param& fp = *p.find("normalmap");
+        const std::string filename = p.get_string("normalmap", "");
+        if (!filename.empty()) {  // pbrt-v4: an empty name means none
+            std::filesystem::path path(filename);
+            if (path.is_relative()) path = std::filesystem::path(fp.loc.file).parent_path() / path;
+            RgbImage img;
+            try {
+                // pbrt-v4 reads normal maps with the linear encoding (8-bit: code / 255).
+                img = read_rgb_image(path.string(), *ColorEncoding::parse("linear"));
+            } catch (const std::exception& e) {
+                p.fail(fp, e.what());
+            }
+            ImageTextureOptions opt;  // uv as given, repeat, bilinear, no scale
+            opt.unbounded = true;
+            normal_map = std::make_shared<ImageSpectrumTexture>(img, opt);
+        }
+    }
+    if (!displacement && !normal_map) return m;
+    return std::make_shared<BumpMaterial>(std::move(m), std::move(displacement),
+                                          std::move(normal_map));
+}
+
 }  // namespace
 
 MaterialPtr make_mix_material(const ParamDict& p, const TextureLookup& textures, MaterialPtr a,
@@ -466,13 +519,16 @@ std::vector<std::string> supported_material_types() {
 
 MaterialPtr make_material(const std::string& type, const ParamDict& params,
                           const TextureLookup& textures, const FileLoc& loc) {
-    if (type == "diffuse") return make_diffuse(params, textures);
-    if (type == "dielectric") return make_dielectric(params, textures);
-    if (type == "conductor") return make_conductor(params, textures);
-    if (type == "coateddiffuse") return make_coated_diffuse(params, textures);
-    if (type == "coatedconductor") return make_coated_conductor(params, textures);
-    if (type == "thindielectric") return make_thin_dielectric(params);
-    if (type == "diffusetransmission") return make_diffuse_transmission(params, textures);
+    const auto bumped = [&](MaterialPtr m) {
+        return with_shading_map(std::move(m), params, textures);
+    };
+    if (type == "diffuse") return bumped(make_diffuse(params, textures));
+    if (type == "dielectric") return bumped(make_dielectric(params, textures));
+    if (type == "conductor") return bumped(make_conductor(params, textures));
+    if (type == "coateddiffuse") return bumped(make_coated_diffuse(params, textures));
+    if (type == "coatedconductor") return bumped(make_coated_conductor(params, textures));
+    if (type == "thindielectric") return bumped(make_thin_dielectric(params));
+    if (type == "diffusetransmission") return bumped(make_diffuse_transmission(params, textures));
     if (type == "mix")
         throw SceneError(loc, "Material \"mix\" refers to named materials: the scene builder makes "
                               "it (make_mix_material)");
