@@ -21,6 +21,14 @@ if(TESSERA_SANITIZE)
     target_compile_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -g)
     target_link_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE})
 endif()
+# libFuzzer harnesses (tests/fuzz, scripts/fuzz): clang only; every Tessera target gets coverage
+# instrumentation, ASan and UBSan (UB aborts, so the fuzzer reports it).
+option(TESSERA_FUZZ "Build the libFuzzer harnesses (clang; ASan + UBSan)" OFF)
+if(TESSERA_FUZZ)
+    target_compile_options(tessera_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+        -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+    target_link_options(tessera_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -104,4 +112,7 @@ endif()
 if(TESSERA_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(TESSERA_FUZZ)
+    include(${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
 endif()

@@ -6,6 +6,9 @@ include(GoogleTest)
 file(GLOB TESSERA_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(tessera_unit_tests ${TESSERA_UNIT_TESTS})
 target_link_libraries(tessera_unit_tests PRIVATE tessera_lib GTest::gtest GTest::gtest_main)
+# The fuzz harness bodies: fuzz_regressions_test replays tests/fuzz/regressions through them.
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+target_sources(tessera_unit_tests PRIVATE ${TESSERA_FUZZ_SOURCES})
 target_compile_definitions(tessera_unit_tests PRIVATE
     TESSERA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TESSERA_BINARY_DIR="${CMAKE_BINARY_DIR}")
 gtest_discover_tests(tessera_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

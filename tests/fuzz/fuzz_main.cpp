@@ -1,0 +1,17 @@
+// libFuzzer entry point of one harness (TESSERA_FUZZ_HARNESS names its function); built once
+// per harness as fuzz_<name> in TESSERA_FUZZ builds.
+#include "fuzz_harnesses.h"
+
+#ifdef TESSERA_FUZZ_OIIO
+#include <OpenImageIO/imageio.h>
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    // One thread: OpenImageIO's pool would otherwise outlive each input (and each report).
+    OIIO::attribute("threads", 1);
+    return 0;
+}
+#endif
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    return tessera::fuzz::TESSERA_FUZZ_HARNESS(data, size);
+}
