@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
+#include <limits>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -57,16 +59,25 @@ std::optional<ControlMessage> decode_control_message(const std::string& body, pi
     if (nl1 == std::string::npos) return std::nullopt;
     const size_t nl2 = body.find('\n', nl1 + 1);
     if (nl2 == std::string::npos) return std::nullopt;
+    // Exactly seven space-separated fields; every number all digits and in range (stream
+    // extraction would stop inside "4-0" and read the rest as the next field).
     std::istringstream head(body.substr(0, nl1));
-    std::string magic, kind;
+    std::string f[8];
+    int nf = 0;
+    while (nf < 8 && head >> f[nf]) ++nf;
+    if (nf != 7 || f[0] != "TSC1" || (f[1] != "Q" && f[1] != "R")) return std::nullopt;
+    auto number = [](const std::string& t, uint64_t& v) {
+        const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+        return ec == std::errc() && end == t.data() + t.size();
+    };
     ControlMessage m;
-    long long from_pid = 0;
-    int ok = 0;
-    if (!(head >> magic >> kind >> m.to_start >> from_pid >> m.from_start >> m.seq >> ok))
+    uint64_t from_pid = 0, ok = 0;
+    if (!number(f[2], m.to_start) || !number(f[3], from_pid) || !number(f[4], m.from_start) ||
+        !number(f[5], m.seq) || !number(f[6], ok))
         return std::nullopt;
-    std::string extra;
-    if (magic != "TSC1" || (kind != "Q" && kind != "R") || (head >> extra)) return std::nullopt;
-    if (from_pid <= 0 || (ok != 0 && ok != 1)) return std::nullopt;
+    const std::string kind = f[1];
+    if (from_pid == 0 || from_pid > uint64_t(std::numeric_limits<pid_t>::max()) || ok > 1)
+        return std::nullopt;
     m.to_pid = to_pid;
     m.from_pid = pid_t(from_pid);
     m.reply = kind == "R";
