@@ -13,9 +13,9 @@ struct Command {
     std::function<int()> run;    ///< runs it; returns the process exit code
 };
 
-Command add_render_command(CLI::App& app);      // app/render_command.cpp
-Command add_merge_command(CLI::App& app);       // app/render_command.cpp
-Command add_hash_command(CLI::App& app);        // app/render_command.cpp
+Command add_render_command(CLI::App& app);      // app/render_flags.cpp
+Command add_merge_command(CLI::App& app);       // app/merge_command.cpp
+Command add_hash_command(CLI::App& app);        // app/hash_command.cpp
 Command add_compare_command(CLI::App& app);     // app/compare_command.cpp
 Command add_export_pov_command(CLI::App& app);  // app/export_pov_command.cpp
 Command add_ctl_command(CLI::App& app);         // app/ctl_command.cpp

@@ -1,5 +1,5 @@
 // `tessera render`: the options a user gives on the command line, and the pipeline that loads
-// the scene, runs the image sampler and writes the outputs.
+// the scene, runs the image sampler and writes the outputs (flags: render_flags.h).
 #pragma once
 
 #include <cstdint>
@@ -44,21 +44,5 @@ struct RenderCommandOptions {
 /// (scene, flags, files, an incompatible checkpoint), 130/143 interrupted by SIGINT/SIGTERM
 /// (image and checkpoint written).
 int run_render_command(const RenderCommandOptions& options);
-
-struct MergeCommandOptions {
-    std::vector<std::string> parts;
-    std::string output;
-    std::string png;
-};
-int run_merge_command(const MergeCommandOptions& options);
-
-struct HashCommandOptions {
-    std::string image;
-    std::string window;  ///< "x0,y0,x1,y1" in image coordinates; default: the data window
-};
-/// Prints a 64-bit FNV-1a of the channel names and the float bits of every pixel in the window:
-/// two images (or a crop and the same window of a full render) have equal hashes exactly when
-/// their pixel data are equal. Exit 0, or 2 for an unreadable image / bad window.
-int run_hash_command(const HashCommandOptions& options);
 
 }  // namespace tessera

@@ -1,0 +1,56 @@
+// The control thread of a render: answers `tessera ctl status` itself and turns save / preview /
+// tev / stop into sampler requests whose replies the merge thread sends after the write.
+#pragma once
+
+#include <sys/types.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "ipc/control_queue.h"
+#include "render/image_sampler.h"
+
+namespace tessera {
+
+/// Splits a sampler request's payload into the reply token ControlServer put ahead of its path
+/// (0: none, e.g. a key or a signal) and the path.
+std::pair<uint64_t, std::string> untoken(const std::string& payload);
+
+/// The control thread: polls this process's messages on the user's queue (never blocking the
+/// render), answers `status` itself and turns the other commands into sampler requests whose
+/// replies the merge thread sends after the write (reply()).
+class ControlServer {
+public:
+    /// status: the text of a `status` reply (called on the control thread).
+    ControlServer(ImageSampler& sampler, std::function<std::string()> status);
+    ~ControlServer();
+    uint64_t start_time() const { return start_; }
+
+    /// Merge thread: answers the request behind `token` (0: none, e.g. a key or a signal).
+    void reply(uint64_t token, bool ok, const std::string& text);
+
+private:
+    void send_reply(const ControlMessage& req, bool ok, const std::string& text);
+    void loop();
+    void handle(const ControlMessage& m);
+
+    ImageSampler& sampler_;
+    std::function<std::string()> status_;
+    const pid_t pid_;
+    const uint64_t start_;
+    std::unique_ptr<ControlQueue> queue_;
+    std::mutex mutex_;
+    std::map<uint64_t, ControlMessage> pending_;
+    uint64_t next_token_ = 0;
+    std::atomic<bool> done_{false};
+    std::thread thread_;
+};
+
+}  // namespace tessera

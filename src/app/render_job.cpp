@@ -1,0 +1,134 @@
+// make_render_job: the scene file parsed and built, then the flags applied over its settings
+// (resolution, spp, seed, integrator, spectrum, filter, region, sample range) — one RenderJob.
+#include "app/render_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "app/content_hash.h"
+#include "app/render_flags.h"
+#include "scene/parser.h"
+#include "scene/scene_builder.h"
+
+namespace tessera {
+
+namespace {
+
+std::string scene_hash(const SceneDesc& desc) {
+    uint64_t h = 1469598103934665603ULL;
+    for (const auto& f : desc.files) {
+        std::ifstream in(f, std::ios::binary);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        h = fnv1a(ss.str(), h);
+    }
+    return fmt::format("{:016x}", h);
+}
+
+}  // namespace
+
+std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
+    auto job = std::make_unique<RenderJob>();
+    ParseOptions po;
+    job->desc = parse_scene_file(o.scene, po);
+    SceneDesc& desc = job->desc;
+    BuildOptions bo;
+    bo.lenient = o.lenient;
+    bo.integrator_override = o.integrator;
+    job->built = build_scene(desc, bo);
+    BuiltScene& built = job->built;
+    RenderSettings& st = built.settings;
+
+    // ---- flags override the scene file ----
+    int& width = job->width;
+    int& height = job->height;
+    width = st.width;
+    height = st.height;
+    if (!o.resolution.empty()) {
+        const auto v = parse_ints("--resolution", o.resolution, 'x', 2);
+        if (v[0] <= 0 || v[1] <= 0 || v[0] > 65536 || v[1] > 65536)
+            throw FlagError("--resolution: width and height must be in [1, 65536], got \"" +
+                            o.resolution + "\"");
+        width = int(v[0]);
+        height = int(v[1]);
+    }
+    const uint64_t spp = job->spp = o.spp.value_or(st.spp);
+    job->seed = o.seed.value_or(st.seed);
+    job->threads = o.threads.value_or(int(std::max(1u, std::thread::hardware_concurrency())));
+    IntegratorOptions& io = job->integrator_options;
+    io = st.integrator;
+    if (!o.integrator.empty()) io.name = o.integrator;
+    if (o.max_depth) io.max_depth = *o.max_depth;
+    std::unique_ptr<Integrator>& integrator = job->integrator;
+    try {
+        integrator = make_integrator(io);
+    } catch (const std::invalid_argument& e) {
+        throw FlagError(std::string("--integrator: ") + e.what());
+    }
+    FilmLayout& layout = job->layout;
+    layout = FilmLayout::from_preset("s18v");
+    if (st.spectral_film) layout = st.layout;
+    if (!o.spectrum.empty()) {
+        try {
+            layout = FilmLayout::from_preset(o.spectrum);
+        } catch (const std::invalid_argument& e) {
+            throw FlagError(std::string("--spectrum: ") + e.what());
+        }
+    }
+    if (integrator->is_aov()) layout = FilmLayout::aov();
+    std::string filter_name = o.filter.empty() ? st.filter : (o.filter == "triangle" ? "tent" : o.filter);
+    float radius = st.filter_radius;
+    if (!o.filter.empty() && o.filter != desc.filter.type) radius = 0;  // that filter's default
+    if (o.filter_radius) radius = *o.filter_radius;
+    job->filter = make_filter(filter_name, radius, st.filter_sigma);
+
+    // ---- region of the image to produce ----
+    IntRect& region = job->region;
+    region = IntRect{0, 0, width, height};
+    if (st.has_crop) {
+        const float* c = st.crop_window;  // pbrt: x0 x1 y0 y1 in NDC, pixel bounds by ceil
+        region = IntRect{int(std::ceil(width * c[0])), int(std::ceil(height * c[2])),
+                         int(std::ceil(width * c[1])), int(std::ceil(height * c[3]))}
+                     .intersect(region);
+    }
+    if (!o.crop.empty()) {
+        const auto v = parse_ints("--crop", o.crop, ',', 4);
+        region = IntRect{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
+        if (region.empty() || !(IntRect{0, 0, width, height}.intersect(region) == region))
+            throw FlagError("--crop: " + o.crop + " is empty or not inside the " +
+                            std::to_string(width) + "x" + std::to_string(height) + " image");
+    }
+    if (!o.pixel.empty()) {
+        const auto v = parse_ints("--pixel", o.pixel, ',', 2);
+        region = IntRect{int(v[0]), int(v[1]), int(v[0]) + 1, int(v[1]) + 1};
+        if (!(IntRect{0, 0, width, height}.intersect(region) == region))
+            throw FlagError("--pixel: " + o.pixel + " is not inside the image");
+    }
+    uint64_t& sample_begin = job->sample_begin;
+    uint64_t& sample_end = job->sample_end;
+    sample_begin = 0;
+    sample_end = spp;
+    const bool partial = job->partial = !o.sample_range.empty();
+    if (partial) {
+        const auto v = parse_ints("--sample-range", o.sample_range, ':', 2);
+        if (v[0] < 0 || v[1] <= v[0])
+            throw FlagError("--sample-range: need 0 <= A < B, got \"" + o.sample_range + "\"");
+        sample_begin = uint64_t(v[0]);
+        sample_end = uint64_t(v[1]);
+    }
+    job->unlimited = spp == 0 && !partial;
+
+    finish_scene(built, width, height);
+    job->source = std::make_unique<RenderSource>(*built.scene, *integrator, job->seed,
+                                                 st.imaging_ratio);
+    job->splatter = std::make_unique<Splatter>(layout, *job->filter, IntRect{0, 0, width, height});
+    job->scene_hash = scene_hash(desc);
+    return job;
+}
+
+}  // namespace tessera
