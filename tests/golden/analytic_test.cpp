@@ -311,6 +311,64 @@ TEST(Analytic, FilmBorderEdgePixelsSeeBeyondTheFrame) {
     EXPECT_EQ(channel_mean(*rest.film, rest.film->layout().xyz_channel() + 1), 0.0);
 }
 
+// Sub-pixel geometry (issue #10's 128x128 direct-lighting comparison against pbrt-v4 saw block
+// differences at a plane's far edge and at sphere outlines): edges at known pixel fractions, a
+// sphere's outline, and a plane seen and lit at grazing angles, each against its closed form.
+TEST(Analytic, EmitterEdgesCoverTheirExactPixelFractions) {
+    // tests/golden/scenes/subpixel-edges.pbrt: the edges sit at raster x 8.3 and 23.75, y 5.6
+    // and 20.2, so those columns/rows read their covered fractions and the interior 1.
+    struct Region {
+        const char* crop;
+        double expected;
+        const char* what;
+    };
+    const Region regions[] = {{"8,6,9,20", 0.7, "left edge, column 8 (covered 0.70)"},
+                              {"23,6,24,20", 0.75, "right edge, column 23 (covered 0.75)"},
+                              {"9,5,23,6", 0.4, "top edge, row 5 (covered 0.40)"},
+                              {"9,20,23,21", 0.2, "bottom edge, row 20 (covered 0.20)"},
+                              {"9,6,23,20", 1.0, "interior"}};
+    for (const Region& r : regions) {
+        RenderCommandOptions o = scene("subpixel-edges.pbrt", 64);
+        o.crop = r.crop;
+        expect_within_3_sigma(over_seeds(o, 16), r.expected, r.what);
+    }
+    RenderCommandOptions o = scene("subpixel-edges.pbrt", 64);
+    o.crop = "0,0,8,32";  // left of the edge's pixel: nothing
+    const RenderRun outside = render(o);
+    EXPECT_EQ(channel_mean(*outside.film, outside.film->layout().xyz_channel() + 1), 0.0);
+}
+
+TEST(Analytic, SphereOutlineCoversItsDiskArea) {
+    // tests/golden/scenes/sphere-silhouette.pbrt: an emitting sphere seen orthographically is a
+    // disk of radius 9.6 pixels; with the box filter the image sums to its area. The outline
+    // ring alone (pixels the circle crosses) carries ~60 px of the 289.5, so a loss of grazing
+    // hits shows here at the 0.1 % level.
+    const double expected = kPi * 9.6 * 9.6 / (32.0 * 32.0);
+    EXPECT_NEAR(expected, 0.282743, 1e-6);
+    expect_within_3_sigma(over_seeds(scene("sphere-silhouette.pbrt", 64), 16), expected,
+                          "sphere outline, image mean");
+}
+
+TEST(Analytic, GrazingPlaneKeepsItsRadianceAndItsFarEdge) {
+    // tests/golden/scenes/grazing-plane.pbrt: the plane's radiance is 0.25 everywhere it is seen
+    // (rows 17-31; the camera rays of row 17 meet it at well under a degree), its far edge covers
+    // row 16 by 1 - 0.2198 = 0.7802, and nothing is above it.
+    const double edge = 16.0 * (1.0 + (0.1 / 20.0) / std::tan(20.0 * kPi / 180.0));
+    EXPECT_NEAR(edge, 16.2198, 1e-4);
+    RenderCommandOptions o = scene("grazing-plane.pbrt", 64);
+    o.crop = "0,17,32,20";
+    o.spp = 256;  // 3 rows: more samples than the other regions for the same standard error
+    expect_within_3_sigma(over_seeds(o, 32), 0.25, "grazing rows 17-19");
+    o.spp = 64;
+    o.crop = "0,20,32,32";
+    expect_within_3_sigma(over_seeds(o, 16), 0.25, "rows 20-31");
+    o.crop = "0,16,32,17";
+    expect_within_3_sigma(over_seeds(o, 16), 0.25 * (17.0 - edge), "far edge, row 16");
+    o.crop = "0,0,32,16";
+    const RenderRun sky = render(o);
+    EXPECT_EQ(channel_mean(*sky.film, sky.film->layout().xyz_channel() + 1), 0.0);
+}
+
 // Alpha cut-outs (pbrt-v4 "alpha"; derivations in tests/golden/scenes/alpha-*.pbrt).
 TEST(Alpha, BlackPlaneWithAlpha03TransmitsSeventyPercentOfAnEmitter) {
     expect_within_3_sigma(over_seeds(scene("alpha-transmission.pbrt", 16), 16), 0.7,
