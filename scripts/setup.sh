@@ -28,7 +28,8 @@ done
 
 # Build tools, the libraries CMake finds, and the reference tools the tests call (idiff/oiiotool
 # from openimageio-tools, povray with its include files for the `pov` suite; python3 for the
-# fake tev listener of the control test). Other than that python3 is not
+# fake tev listener of the control test and the free ports of the `slurm` test's one-node
+# cluster, which slurm-wlm and munge provide). Other than that python3 is not
 # needed on purpose. We install with --no-install-recommends, so povray-includes is named here.
 packages=(
     cmake g++ make pkg-config
@@ -36,6 +37,7 @@ packages=(
     libcli11-dev libgtest-dev libgmock-dev libfmt-dev
     libtinyobjloader-dev libbenchmark-dev
     povray povray-includes python3
+    slurm-wlm munge
 )
 
 # --- Packages ------------------------------------------------------------------------------

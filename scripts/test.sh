@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the whole test suite: builds (setup.sh), runs every CTest label (unit, golden, stat, pov),
+# Runs the whole test suite: builds (setup.sh), runs every CTest label (unit, golden, stat, pov,
+# slurm: a one-node Slurm cluster started as root, skipped when not root),
 # then builds the unit tests under ThreadSanitizer and runs the concurrent ones (sampler, queues,
 # batches), and under AddressSanitizer + UBSan and runs all of them. Exits non-zero if anything
 # failed; the last line is a one-line summary.
@@ -51,7 +52,9 @@ fi
 
 # --- Every CTest label -------------------------------------------------------------------------
 echo "==> ctest (all labels) in $build_dir" >&2
-if ctest --test-dir "$build_dir" --output-on-failure -j"$jobs"; then
+# The slurm label runs alone afterwards: its cluster's CPUs would race the other tests.
+if ctest --test-dir "$build_dir" --output-on-failure -j"$jobs" -LE slurm &&
+        ctest --test-dir "$build_dir" --output-on-failure -L slurm; then
     ctest_status="ok"
 else
     ctest_status="FAILED (exit $?)"

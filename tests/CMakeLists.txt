@@ -16,3 +16,10 @@ gtest_discover_tests(tessera_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/golden/CMakeLists.txt)
     add_subdirectory(golden)
 endif()
+
+# `tessera slurm` on a real one-node Slurm cluster the test starts as root (tests/slurm/);
+# skipped (exit 77) without root or the slurm-wlm and munge packages.
+add_test(NAME slurm.job_array_merge
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm)
+set_tests_properties(slurm.job_array_merge PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300)

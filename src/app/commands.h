@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace tessera {
 
@@ -19,5 +21,10 @@ Command add_hash_command(CLI::App& app);        // app/hash_command.cpp
 Command add_compare_command(CLI::App& app);     // app/compare_command.cpp
 Command add_export_pov_command(CLI::App& app);  // app/export_pov_command.cpp
 Command add_ctl_command(CLI::App& app);         // app/ctl_command.cpp
+Command add_slurm_command(CLI::App& app);       // app/slurm_command.cpp
+
+/// `tessera slurm submit ... -- ARGS`: the arguments after "--", passed to sbatch untouched
+/// (main() takes them off the command line before CLI11 parses it).
+std::vector<std::string>& slurm_passthrough_args();
 
 }  // namespace tessera

@@ -428,13 +428,24 @@ int render(const RenderCommandOptions& cmdline) {
                     break;
                 case TaskType::kWriteExit: {
                     if (signals.signal() == 0) stop_by_user.store(true);
-                    write_outputs(f, seconds(), output, o.png);
+                    // A partial stands for its whole sample range (tessera merge trusts it), so
+                    // a stopped --sample-range render leaves only its checkpoint behind.
+                    if (!partial) write_outputs(f, seconds(), output, o.png);
                     write_checkpoint(f, checkpoint_on_stop);
-                    if (!o.quiet && !checkpoint_on_stop.empty())
-                        std::cerr << ("\ntessera: stopped; wrote " + output + " and checkpoint " +
-                                      checkpoint_on_stop + " (continue with: tessera render "
-                                      "--resume " + checkpoint_on_stop + ")\n");
-                    control.reply(token, true, "stopped; wrote " + output);
+                    const std::string wrote =
+                        partial ? (checkpoint_on_stop.empty() ? std::string("nothing")
+                                                              : "checkpoint " + checkpoint_on_stop)
+                                : output + (checkpoint_on_stop.empty()
+                                                ? ""
+                                                : " and checkpoint " + checkpoint_on_stop);
+                    if (!o.quiet)
+                        std::cerr << ("\ntessera: stopped; wrote " + wrote +
+                                      (checkpoint_on_stop.empty()
+                                           ? std::string()
+                                           : " (continue with: tessera render --resume " +
+                                                 checkpoint_on_stop + ")") +
+                                      "\n");
+                    control.reply(token, true, "stopped; wrote " + wrote);
                     break;
                 }
                 default:
@@ -499,7 +510,8 @@ int render(const RenderCommandOptions& cmdline) {
         std::cerr << fmt::format("rendered {} samples in {:.2f} s ({:.4g} samples/s, {} threads, {})\n",
                                  stats.samples, stats.wall_seconds, stats.samples_per_second,
                                  threads, o.sampler);
-        std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
+        if (!(partial && stats.stopped_early))
+            std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
     }
     if (stop_by_user.load()) return 0;
     if (signals.signal() == SIGINT) return 130;

@@ -124,10 +124,7 @@ void check_output_flag(const RenderCommandOptions& o) {
                     (e == ".png" ? "; use --png " + o.output + " for a tonemapped PNG" : ""));
 }
 
-Command add_render_command(CLI::App& app) {
-    auto opts = std::make_shared<RenderCommandOptions>();
-    RenderCommandOptions& r = *opts;
-    CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene to a spectral EXR");
+void add_render_flags(CLI::App* render, RenderCommandOptions& r) {
     render->add_option("scene", r.scene, "Scene file (pbrt-v4 format; optional with --resume)");
     render->add_option("-o,--output", r.output,
                        "Output EXR (default: the Film's filename); with --sample-range, the partial file");
@@ -175,12 +172,23 @@ Command add_render_command(CLI::App& app) {
     render->add_option("--tev", r.tev, "Live view in tev at HOST:PORT (default 127.0.0.1:14158)")
         ->expected(0, 1)
         ->default_str("");
+}
+
+std::vector<std::string> given_flags(const CLI::App* render) {
+    std::vector<std::string> given;
+    for (const CLI::Option* opt : render->get_options()) {
+        if (opt->count() > 0 && !opt->get_lnames().empty())
+            given.push_back(opt->get_lnames().front());
+    }
+    return given;
+}
+
+Command add_render_command(CLI::App& app) {
+    auto opts = std::make_shared<RenderCommandOptions>();
+    CLI::App* render = app.add_subcommand("render", "Render a pbrt-v4 scene to a spectral EXR");
+    add_render_flags(render, *opts);
     return {render, [opts, render] {
-                opts->given.clear();
-                for (const CLI::Option* opt : render->get_options()) {
-                    if (opt->count() > 0 && !opt->get_lnames().empty())
-                        opts->given.push_back(opt->get_lnames().front());
-                }
+                opts->given = given_flags(render);
                 return run_render_command(*opts);
             }};
 }

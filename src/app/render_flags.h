@@ -6,9 +6,18 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "app/render_command.h"
 
 namespace tessera {
+
+/// Defines every `tessera render` flag (and the scene positional) on cmd, bound to r. Used by
+/// the render command and by `tessera slurm`, which parses the render flags its tasks get.
+void add_render_flags(CLI::App* cmd, RenderCommandOptions& r);
+
+/// Long names (without "--") of the options of cmd given on its command line (for `given`).
+std::vector<std::string> given_flags(const CLI::App* cmd);
 
 /// Parses `count` integers separated by `sep` ("640x480", "0,0,8,8", "0:64"). Throws FlagError
 /// naming the flag and the text otherwise.

@@ -1,0 +1,37 @@
+// Exact merges of partial files by path, for `tessera merge` and the Slurm merge job: the
+// partials are read by a few threads and added one by one into a single sum (memory: that sum
+// plus one file per reader), and every sample range or region is accounted for by file name.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "film/partial_file.h"
+
+namespace tessera {
+
+struct PartialMergeOptions {
+    int jobs = 1;                 ///< reader threads (>= 1); the sums are added under a lock
+    std::optional<uint64_t> spp;  ///< ranges only: the ranges must cover [0, spp) exactly
+};
+
+/// Sum of sample-range partials of one picture (a merge of merges included). Refuses, with a
+/// std::runtime_error naming the file(s): a missing, unreadable or corrupt file; a path given
+/// twice; a render checkpoint; a partial holding fewer samples than its range (an interrupted
+/// render); a partial of another picture than the first (spectral layout, image size, region,
+/// scene hash, seed, filter, integrator); two partials of the same range (duplicate) or of
+/// overlapping ranges; with options.spp, samples of [0, spp) in no partial (missing) or beyond
+/// it. Nothing is returned on error, so callers write nothing. The result's info and metadata
+/// are those merge_partial_files gives.
+PartialFile merge_partial_paths(const std::vector<std::string>& paths,
+                                const PartialMergeOptions& options = {});
+
+/// Assembly of a region split: partials of disjoint regions of one picture, each holding the
+/// same sample range, placed into one film of the whole image. Refuses, naming the file(s),
+/// what merge_partial_paths refuses except a different region, and also: a different sample
+/// range, overlapping regions, and pixels of the image in no region (the first one named).
+PartialFile assemble_region_paths(const std::vector<std::string>& paths, int jobs = 1);
+
+}  // namespace tessera
