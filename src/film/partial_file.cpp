@@ -246,6 +246,14 @@ PartialFile read_partial(const std::string& path) {
     if (channels != layout.channels())
         rd.fail("channel count " + std::to_string(channels) + " does not match the layout (" +
                 std::to_string(layout.channels()) + ")");
+    // The sums come last, 8 bytes each: a size the file cannot hold is refused before the film
+    // is allocated (2^20 × 2^20 × channels would ask for terabytes).
+    const uint64_t n_sums = uint64_t(region.width()) * uint64_t(region.height()) * uint64_t(channels);
+    if (n_sums > rd.remaining() / 8)
+        rd.fail("truncated: region " + std::to_string(region.width()) + "x" +
+                std::to_string(region.height()) + " x " + std::to_string(channels) +
+                " channels needs " + std::to_string(n_sums * 8) + " bytes of sums, the file has " +
+                std::to_string(rd.remaining()) + " left");
     const uint64_t overflows = rd.u64("the overflow count");
 
     PartialInfo info;

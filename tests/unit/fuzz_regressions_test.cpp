@@ -8,7 +8,10 @@
 #include <iterator>
 #include <vector>
 
+#include <unistd.h>
+
 #include "../fuzz/fuzz_harnesses.h"
+#include "film/partial_file.h"
 
 namespace tessera::fuzz {
 namespace {
@@ -61,8 +64,37 @@ TEST_P(FuzzReplay, RegressionInputsRunCleanly) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Harnesses, FuzzReplay,
-                         ::testing::Values("scene", "ply", "partial", "control", "tev", "image"),
+                         ::testing::Values("scene", "ply", "partial", "control", "tev", "image",
+                                           "checkpoint"),
                          [](const auto& info) { return info.param; });
+
+// The findings' messages (the replay above only shows that nothing crashes).
+
+std::string read_bytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(FuzzFindings, PartialRegionLargerThanTheFileIsRefusedBeforeAllocating) {
+    // Regression input: 2^20 × 2^20 region, 22 channels, a few hundred bytes of file (the
+    // harness's first byte 1 = checksum appended).
+    std::string b = read_bytes(kFuzzDir / "regressions/partial/huge-region-before-sums").substr(1);
+    uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+    for (int i = 0; i < 8; ++i) b.push_back(char(uint8_t(h >> (8 * i))));
+    const fs::path p = fs::temp_directory_path() / ("fuzz_partial_" + std::to_string(getpid()));
+    std::ofstream(p, std::ios::binary) << b;
+    try {
+        read_partial(p.string());
+        ADD_FAILURE() << "read_partial accepted a 2^20 x 2^20 region";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("region 1048576x1048576 x 22 channels needs"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+    }
+    fs::remove(p);
+}
 
 TEST(FuzzHarness, FailureAbortsNamingTheInput) {
     current_input() = "some/input";
@@ -71,7 +103,7 @@ TEST(FuzzHarness, FailureAbortsNamingTheInput) {
 }
 
 TEST(FuzzHarness, EveryHarnessIsListed) {
-    EXPECT_EQ(harnesses().size(), 6u);
+    EXPECT_EQ(harnesses().size(), 7u);
 }
 
 }  // namespace
