@@ -35,6 +35,11 @@ int fuzz_tev(const uint8_t* data, size_t size);
 /// ImageSpectrumTexture built from the result and evaluated.
 int fuzz_image(const uint8_t* data, size_t size);
 
+/// Checkpoint files through read_checkpoint and apply_option of every option they carry (what
+/// --resume does). First byte odd: the rest is the extra blob of a valid 2×2 checkpoint; even:
+/// the rest is the file (bit 1 set: with its checksum appended).
+int fuzz_checkpoint(const uint8_t* data, size_t size);
+
 /// Prints "fuzz harness failure: <what>" (and current_input() when set) on stderr and aborts.
 [[noreturn]] void fail(const std::string& what);
 /// The name of the input being replayed (set by the unit tests; empty under libFuzzer).

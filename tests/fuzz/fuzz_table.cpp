@@ -8,6 +8,7 @@ const std::vector<Harness>& harnesses() {
     static const std::vector<Harness> all = {
         {"scene", fuzz_scene},     {"ply", fuzz_ply}, {"partial", fuzz_partial},
         {"control", fuzz_control}, {"tev", fuzz_tev}, {"image", fuzz_image},
+        {"checkpoint", fuzz_checkpoint},
     };
     return all;
 }
