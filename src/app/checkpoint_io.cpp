@@ -2,7 +2,9 @@
 // read back, and the identity a resume must match.
 #include "app/checkpoint_io.h"
 
+#include <charconv>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -42,7 +44,25 @@ Checkpoint read_checkpoint(const std::string& path) {
         else if (k == "windows") {
             std::stringstream ss(v);
             std::string item;
-            while (std::getline(ss, item, ',')) c.windows.push_back(std::stoull(item));
+            while (std::getline(ss, item, ',')) {
+                uint64_t n = 0;
+                const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), n);
+                if (ec != std::errc() || end != item.data() + item.size())
+                    throw FlagError("--resume: " + path + ": malformed window count \"" + item +
+                                    "\" (checkpoint corrupted?)");
+                c.windows.push_back(n);
+            }
+        }
+    }
+    // The options are applied on resume; a value that does not parse is refused here, naming
+    // it (std::stoi's own exception would say only "stoi").
+    RenderCommandOptions scratch;
+    for (const auto& [k, v] : c.options) {
+        try {
+            apply_option(scratch, k, v);
+        } catch (const std::logic_error&) {
+            throw FlagError("--resume: " + path + ": malformed option " + k + "=" + v +
+                            " (checkpoint corrupted?)");
         }
     }
     return c;

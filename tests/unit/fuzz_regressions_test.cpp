@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "../fuzz/fuzz_harnesses.h"
+#include "app/checkpoint_io.h"
 #include "film/partial_file.h"
 
 namespace tessera::fuzz {
@@ -96,7 +97,34 @@ TEST(FuzzFindings, PartialRegionLargerThanTheFileIsRefusedBeforeAllocating) {
     fs::remove(p);
 }
 
+/// read_checkpoint's FlagError message for a checkpoint whose extra blob is `extra`.
+std::string checkpoint_error(const std::string& extra) {
+    const fs::path p = fs::temp_directory_path() / ("fuzz_ck_" + std::to_string(getpid()));
+    PartialInfo info;
+    info.extra = extra;
+    write_partial(p.string(), Film(FilmLayout::from_preset("s8v"), 2, 2, {0, 0, 2, 2}), info);
+    std::string what;
+    try {
+        read_checkpoint(p.string());
+    } catch (const FlagError& e) {
+        what = e.what();
+    }
+    fs::remove(p);
+    return what;
+}
+
+TEST(FuzzFindings, CheckpointWithMalformedNumbersIsAFlagErrorNamingThem) {
+    EXPECT_NE(checkpoint_error("tessera-checkpoint 1\nwindows=1,x2\n")
+                  .find(": malformed window count \"x2\""),
+              std::string::npos);
+    EXPECT_NE(checkpoint_error("tessera-checkpoint 1\nopt.tile-size=big\n")
+                  .find(": malformed option tile-size=big"),
+              std::string::npos);
+    EXPECT_EQ(checkpoint_error("tessera-checkpoint 1\nopt.tile-size=16\nwindows=1,2\n"), "");
+}
+
 TEST(FuzzHarness, FailureAbortsNamingTheInput) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
     current_input() = "some/input";
     EXPECT_DEATH(fail("broken invariant"), "fuzz harness failure: broken invariant\n  input: some/input");
     current_input().clear();
