@@ -264,7 +264,19 @@ private:
         auto& cache = is_float ? float_textures_ : textures_;
         auto cached = cache.find(name);
         if (cached != cache.end()) return cached->second;
-        SpectrumTexturePtr t = make_spectrum_texture(desc_.textures[size_t(it->second)], lookup());
+        const TextureEntity& entity = desc_.textures[size_t(it->second)];
+        SpectrumTexturePtr t = make_spectrum_texture(entity, lookup());
+        if (entity.tex_class == "imagemap" && !warned_no_mipmap_) {
+            // pbrt-v4 filters every image texture over the ray's footprint (a MIP level from ray
+            // differentials, even for "bilinear"); Tessera looks texels up at full resolution.
+            emit_warning(o_.warnings, entity.loc,
+                         "Texture \"" + name + "\" (imagemap): image textures are looked up at "
+                         "full resolution, without pbrt-v4's MIP-map level from ray differentials "
+                         "(\"filter\" only chooses point or bilinear): minified textures converge "
+                         "to the pixel's true average, pbrt-v4's to a slightly blurrier one "
+                         "(reported once per scene)");
+            warned_no_mipmap_ = true;
+        }
         cache[name] = t;
         return t;
     }
@@ -592,6 +604,7 @@ private:
     const Material* default_material_ = nullptr;
     std::vector<const Material*> materials_;
     std::map<std::string, SpectrumTexturePtr> textures_, float_textures_;
+    bool warned_no_mipmap_ = false;  // the one full-resolution texture warning per scene
 };
 
 }  // namespace

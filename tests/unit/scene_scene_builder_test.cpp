@@ -1,0 +1,69 @@
+// Scene builder behaviour that no single factory sees: warnings reported once per scene.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene/parser.h"
+#include "scene/scene_builder.h"
+
+using namespace tessera;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Builds `text` as scene file DIR/t.pbrt and returns the warnings it printed.
+std::vector<std::string> build_warnings(const fs::path& dir, const std::string& text) {
+    std::vector<std::string> warnings;
+    auto sink = [&](const std::string& w) { warnings.push_back(w); };
+    SceneDesc d = parse_scene_string(text, (dir / "t.pbrt").string(), {sink});
+    BuildOptions o;
+    o.warnings = sink;
+    build_scene(d, o);
+    return warnings;
+}
+
+/// A 2x2 grey PFM (little-endian), written by hand so that the test needs no image library.
+void write_grey_pfm(const fs::path& p) {
+    FILE* f = std::fopen(p.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fputs("PF\n2 2\n-1.0\n", f);
+    const float v[12] = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 0.5f};
+    std::fwrite(v, sizeof v, 1, f);
+    std::fclose(f);
+}
+
+}  // namespace
+
+TEST(SceneBuilder, FullResolutionTextureLookupIsReportedOncePerScene) {
+    // pbrt-v4 filters image textures over the ray footprint (MIP level from ray differentials);
+    // Tessera does not, and a scene that uses image textures must say so, once, where the first
+    // one is declared, naming the texture.
+    const fs::path dir = fs::temp_directory_path() / ("tessera_builder_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    write_grey_pfm(dir / "grey.pfm");
+    const std::string scene =
+        "WorldBegin\n"
+        "Texture \"a\" \"spectrum\" \"imagemap\" \"string filename\" \"grey.pfm\"\n"
+        "Texture \"b\" \"float\" \"imagemap\" \"string filename\" \"grey.pfm\" \"string filter\" \"trilinear\"\n"
+        "Material \"diffuse\" \"texture reflectance\" \"a\"\n"
+        "Shape \"sphere\"\n"
+        "Material \"conductor\" \"texture roughness\" \"b\"\n"
+        "Shape \"sphere\"\n";
+    const std::vector<std::string> w = build_warnings(dir, scene);
+    int mip = 0;
+    for (const std::string& s : w) {
+        if (s.find("MIP-map") == std::string::npos) continue;
+        ++mip;
+        EXPECT_NE(s.find("t.pbrt:2:"), std::string::npos) << s;
+        EXPECT_NE(s.find("Texture \"a\""), std::string::npos) << s;
+    }
+    EXPECT_EQ(mip, 1);
+    // A scene without image textures stays silent about it.
+    for (const std::string& s : build_warnings(dir, "WorldBegin\nShape \"sphere\"\n"))
+        EXPECT_EQ(s.find("MIP-map"), std::string::npos) << s;
+    fs::remove_all(dir);
+}
