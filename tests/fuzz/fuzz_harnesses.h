@@ -32,7 +32,8 @@ int fuzz_control(const uint8_t* data, size_t size);
 /// packets must parse back (length prefix, type, names, sizes) to what was encoded.
 int fuzz_tev(const uint8_t* data, size_t size);
 /// Image bytes (first byte picks the file extension) through read_rgb_image and an
-/// ImageSpectrumTexture built from the result and evaluated.
+/// ImageSpectrumTexture built from the result and evaluated. Images declaring more than 2^22
+/// values (width × height × channels) are skipped: their cost is the resource checks' matter.
 int fuzz_image(const uint8_t* data, size_t size);
 
 /// Checkpoint files through read_checkpoint and apply_option of every option they carry (what

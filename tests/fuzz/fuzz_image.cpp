@@ -1,5 +1,8 @@
 // Fuzz harness: image-texture bytes (written to a file whose extension the first byte picks)
 // through read_rgb_image, then an ImageSpectrumTexture of the result, evaluated at a few uv.
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <typeinfo>
@@ -19,6 +22,16 @@ int fuzz_image(const uint8_t* data, size_t size) {
     const auto enc = ColorEncoding::parse(kEnc[(data[0] >> 3) % 3]);
     const std::string path =
         write_temp_file(std::string("image.") + ext, data + 1, size - 1);
+    // Images declaring more than 2^22 values are skipped: a few bytes can declare any size (a
+    // 91-byte BMP says 1048580 x 3, 37 MB and ~2 s under ASan before OpenImageIO finds the end
+    // of the file), and refusing sizes against the memory available is the resource checks'
+    // job, not the reader's; this harness fuzzes the decoding of what fits.
+    if (auto in = OIIO::ImageInput::open(path)) {
+        const OIIO::ImageSpec& spec = in->spec();
+        if (uint64_t(std::max(spec.width, 0)) * uint64_t(std::max(spec.height, 0)) *
+                uint64_t(std::max(spec.nchannels, 0)) > (uint64_t(1) << 22))
+            return 0;
+    }
     try {
         const RgbImage img = read_rgb_image(path, *enc);
         if (img.width <= 0 || img.height <= 0 ||
