@@ -36,6 +36,7 @@ find_package(OpenEXR REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(PNG REQUIRED)  # PNG previews without OpenImageIO
 # Debian's OpenImageIO CMake config names a missing OpenCV include dir; pkg-config works.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
@@ -88,12 +89,24 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/spectral/rgb_spectrum_table.
 
 file(GLOB_RECURSE TESSERA_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER TESSERA_LIB_SOURCES EXCLUDE REGEX ".*/src/app/main\\.cpp$")
+# OpenImageIO lives only in libtessera_oiio.so, which src/oiio/oiio_loader.cpp dlopen()s on the
+# first image read or write that needs it: Debian's OpenImageIO maps ~250 libraries (0.9 s and
+# 125 MiB at start-up, measured), so tessera links only OpenEXR (EXR) and libpng (PNG previews).
+list(FILTER TESSERA_LIB_SOURCES EXCLUDE REGEX ".*/src/oiio/oiio_module\\.cpp$")
+add_library(tessera_oiio MODULE ${CMAKE_SOURCE_DIR}/src/oiio/oiio_module.cpp)
+target_include_directories(tessera_oiio PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(tessera_oiio PRIVATE tessera_options PkgConfig::OIIO)
+set_target_properties(tessera_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+    CXX_VISIBILITY_PRESET hidden)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/oiio/oiio_loader.cpp PROPERTIES
+    COMPILE_DEFINITIONS "TESSERA_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:tessera_oiio>\"")
 add_library(tessera_lib STATIC ${TESSERA_LIB_SOURCES} ${CMAKE_BINARY_DIR}/generated/tessera_tables.inc
     ${TESSERA_RGB_TABLES})
 target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR
-    PkgConfig::OIIO CLI11::CLI11 fmt::fmt)
+    PNG::PNG CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
+add_dependencies(tessera_lib tessera_oiio)
 
 add_executable(tessera ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_link_libraries(tessera PRIVATE tessera_lib)

@@ -13,7 +13,8 @@ trap 'echo "demo.sh: FAILED during: ${step} (exit $?)" >&2' ERR
 
 # The demo renders with the plain build; a sanitizer in the environment would pick build-<san>.
 # Build chatter goes to stderr so that stdout is just the two paths.
-env -u TESSERA_SANITIZE bash "$repo_root/scripts/setup.sh" >&2
+# Only the tessera target (and the OpenImageIO module it loads): the tests build in test.sh.
+env -u TESSERA_SANITIZE TARGET="${TARGET:-tessera}" bash "$repo_root/scripts/setup.sh" >&2
 
 build_dir="${BUILD_DIR:-build}"
 [[ "$build_dir" = /* ]] || build_dir="$repo_root/$build_dir"

@@ -33,7 +33,7 @@ done
 # needed on purpose. We install with --no-install-recommends, so povray-includes is named here.
 packages=(
     cmake g++ make pkg-config
-    libembree-dev libopenexr-dev libopenimageio-dev openimageio-tools
+    libembree-dev libopenexr-dev libpng-dev libopenimageio-dev openimageio-tools
     libcli11-dev libgtest-dev libgmock-dev libfmt-dev
     libtinyobjloader-dev libbenchmark-dev
     povray povray-includes python3

@@ -5,7 +5,9 @@ include(GoogleTest)
 
 file(GLOB TESSERA_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
 add_executable(tessera_unit_tests ${TESSERA_UNIT_TESTS})
-target_link_libraries(tessera_unit_tests PRIVATE tessera_lib GTest::gtest GTest::gtest_main)
+target_link_libraries(tessera_unit_tests PRIVATE tessera_lib GTest::gtest GTest::gtest_main
+    PkgConfig::OIIO)  # tests write their input images with OpenImageIO directly
+add_dependencies(tessera_unit_tests tessera)  # oiio_oiio_loader_test runs the executable
 # The fuzz harness bodies: fuzz_regressions_test replays tests/fuzz/regressions through them.
 include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
 target_sources(tessera_unit_tests PRIVATE ${TESSERA_FUZZ_SOURCES})

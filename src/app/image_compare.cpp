@@ -2,7 +2,6 @@
 // reference mean and per-sample variance, and the HTML/PNG report.
 #include "app/image_compare.h"
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "oiio/oiio_module.h"
 #include "spectral/color.h"
 
 namespace tessera {
@@ -248,32 +248,37 @@ ImageData image_from_film(const Film& film) {
 }
 
 void write_image_exr(const std::string& path, const ImageData& im) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
-    OIIO::ImageSpec spec(im.width, im.height, int(im.channels.size()), OIIO::TypeDesc::FLOAT);
-    spec.channelnames = im.channels;
-    spec.x = im.x0;
-    spec.y = im.y0;
-    spec.full_x = im.display_x0;
-    spec.full_y = im.display_y0;
-    spec.full_width = im.display_width > 0 ? im.display_width : im.width;
-    spec.full_height = im.display_height > 0 ? im.display_height : im.height;
-    spec.attribute("compression", "zip");
-    for (const auto& [k, v] : im.attributes) spec.attribute(k, v);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, im.pixels.data()))
-        throw std::runtime_error("cannot write '" + path + "': " + out->geterror());
-    out->close();
+    oiio::OiioWrite w;
+    w.format_path = w.open_path = path;
+    w.width = im.width;
+    w.height = im.height;
+    w.nchannels = int(im.channels.size());
+    w.pixels = im.pixels.data();
+    w.channels = im.channels;
+    w.x0 = im.x0;
+    w.y0 = im.y0;
+    w.display_x0 = im.display_x0;
+    w.display_y0 = im.display_y0;
+    w.display_width = im.display_width;
+    w.display_height = im.display_height;
+    w.attributes = {{"compression", "zip"}};
+    for (const auto& [k, v] : im.attributes) w.attributes.emplace_back(k, v);
+    if (std::string err; !oiio::write(w, &err))
+        throw std::runtime_error("cannot write '" + path + "': " + err);
 }
 
 namespace {
 
 void write_png8(const std::string& path, int w, int h, const std::vector<uint8_t>& rgb) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
-    OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-    if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
-        throw std::runtime_error("cannot write '" + path + "': " + out->geterror());
-    out->close();
+    oiio::OiioWrite o;
+    o.format_path = o.open_path = path;
+    o.width = w;
+    o.height = h;
+    o.nchannels = 3;
+    o.uint8 = true;
+    o.pixels = rgb.data();
+    if (std::string err; !oiio::write(o, &err))
+        throw std::runtime_error("cannot write '" + path + "': " + err);
 }
 
 /// Indices of the channels shown: R,G,B when present, else the first channel three times.

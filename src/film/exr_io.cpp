@@ -1,5 +1,5 @@
 // Spectral EXR writing (OpenEXR directly, for custom channel names, windows and attributes),
-// image reading through OpenImageIO, and the pixel-data hash the determinism tests compare.
+// image reading through the lazily loaded OpenImageIO module, and the pixel-data hash the determinism tests compare.
 #include "film/exr_io.h"
 
 #include <ImathBox.h>
@@ -8,7 +8,6 @@
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
-#include <OpenImageIO/imageio.h>
 #include <half.h>
 
 #include <cmath>
@@ -16,6 +15,8 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+
+#include "oiio/oiio_module.h"
 
 namespace tessera {
 
@@ -182,26 +183,22 @@ int ImageData::channel_index(const std::string& name) const {
 }
 
 ImageData read_image(const std::string& path) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
+    oiio::OiioImage im;
+    std::string err;
+    if (!oiio::read(path, &im, &err))
+        throw std::runtime_error("cannot read image '" + path + "': " + err);
     ImageData d;
-    d.width = spec.width;
-    d.height = spec.height;
-    d.x0 = spec.x;
-    d.y0 = spec.y;
-    d.display_x0 = spec.full_x;
-    d.display_y0 = spec.full_y;
-    d.display_width = spec.full_width;
-    d.display_height = spec.full_height;
-    d.channels = spec.channelnames;
-    for (const OIIO::ParamValue& p : spec.extra_attribs)
-        if (p.type() == OIIO::TypeDesc::STRING)
-            d.attributes[p.name().string()] = p.get_ustring().string();
-    d.pixels.resize(size_t(d.width) * d.height * spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, d.pixels.data()))
-        throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
-    in->close();
+    d.width = im.width;
+    d.height = im.height;
+    d.x0 = im.x0;
+    d.y0 = im.y0;
+    d.display_x0 = im.display_x0;
+    d.display_y0 = im.display_y0;
+    d.display_width = im.display_width;
+    d.display_height = im.display_height;
+    d.channels = std::move(im.channels);
+    for (auto& [k, v] : im.attributes) d.attributes[k] = std::move(v);
+    d.pixels = std::move(im.pixels);
     return d;
 }
 

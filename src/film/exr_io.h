@@ -45,7 +45,8 @@ FilmReadout film_readout(const Film& film, bool xyz = true);
 /// renamed, so readers never see a partial file. Throws std::runtime_error naming the path.
 void write_exr(const std::string& path, const Film& film, const ExrOptions& options = {});
 
-/// An image read back through OpenImageIO (EXR, PNG, HDR, ...).
+/// An image read back through OpenImageIO (EXR, PNG, HDR, ...), in the module src/oiio loads on
+/// first use (libtessera_oiio.so; a missing module is a runtime_error naming where it looked).
 struct ImageData {
     int width = 0, height = 0;  ///< data window size
     int x0 = 0, y0 = 0;         ///< data window origin in image coordinates

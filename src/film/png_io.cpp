@@ -1,17 +1,70 @@
-// Tonemapping (exposure, clamp / Reinhard / filmic, sRGB transfer) and 8-bit preview output
-// through OpenImageIO.
+// Tonemapping (exposure, clamp / Reinhard / filmic, sRGB transfer) and 8-bit preview output:
+// PNG through libpng, other formats through the lazily loaded OpenImageIO module.
 #include "film/png_io.h"
 
-#include <OpenImageIO/imageio.h>
+#include <png.h>
 
 #include <algorithm>
+#include <cctype>
+#include <csetjmp>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
+#include "oiio/oiio_module.h"
 #include "spectral/color.h"
 
 namespace tessera {
+
+namespace {
+
+bool has_png_extension(const std::string& path) {
+    if (path.size() < 4) return false;
+    std::string ext = path.substr(path.size() - 4);
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".png";
+}
+
+/// 8-bit RGB PNG with an sRGB chunk (what OpenImageIO writes for oiio:ColorSpace sRGB);
+/// false with *error set on failure.
+bool write_png_rgb8(const std::string& path, int w, int h, const uint8_t* px, std::string* error) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) {
+        *error = "cannot open for writing";
+        return false;
+    }
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    if (!png || !info) {
+        png_destroy_write_struct(&png, nullptr);
+        std::fclose(f);
+        *error = "libpng: out of memory";
+        return false;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        std::fclose(f);
+        *error = "libpng write error";
+        return false;
+    }
+    png_init_io(png, f);
+    png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), 8, PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    for (int y = 0; y < h; ++y)
+        png_write_row(png, const_cast<png_bytep>(px + size_t(y) * size_t(w) * 3));
+    png_write_end(png, nullptr);
+    png_destroy_write_struct(&png, &info);
+    if (std::fclose(f) != 0) {
+        *error = "close failed";
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
 
 TonemapOptions::Operator parse_tonemap_operator(const std::string& name) {
     if (name == "clamp") return TonemapOptions::Operator::kClamp;
@@ -60,13 +113,23 @@ void write_png(const std::string& path, const Film& film, const TonemapOptions& 
     const std::vector<uint8_t> px = tonemap_to_srgb8(film, options);
     const IntRect& r = film.region();
     const std::string tmp = path + ".tmp";
-    auto out = OIIO::ImageOutput::create(path);  // format chosen from the final extension
-    if (!out) throw std::runtime_error("cannot write image '" + path + "': " + OIIO::geterror());
-    OIIO::ImageSpec spec(r.width(), r.height(), 3, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, px.data()) ||
-        !out->close()) {
-        const std::string err = out->geterror();
+    std::string err;
+    bool ok;
+    if (has_png_extension(path)) {
+        ok = write_png_rgb8(tmp, r.width(), r.height(), px.data(), &err);
+    } else {
+        oiio::OiioWrite w;
+        w.format_path = path;  // format chosen from the final extension
+        w.open_path = tmp;
+        w.width = r.width();
+        w.height = r.height();
+        w.nchannels = 3;
+        w.uint8 = true;
+        w.pixels = px.data();
+        w.attributes = {{"oiio:ColorSpace", "sRGB"}};
+        ok = oiio::write(w, &err);
+    }
+    if (!ok) {
         std::error_code ec;
         std::filesystem::remove(tmp, ec);
         throw std::runtime_error("cannot write image '" + path + "': " + err);

@@ -1,4 +1,5 @@
-// Tonemapped 8-bit sRGB previews (PNG or any format OpenImageIO writes) of a film's region.
+// Tonemapped 8-bit sRGB previews (PNG through libpng; other formats OpenImageIO writes, through
+// the lazily loaded module) of a film's region.
 #pragma once
 
 #include <cstdint>

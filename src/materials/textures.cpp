@@ -2,13 +2,13 @@
 // RGB becomes a spectrum through the sRGB RGB → spectrum table (see ImageSpectrumTexture).
 #include "materials/textures.h"
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 
+#include "oiio/oiio_module.h"
 #include "spectral/rgb_spectrum.h"
 
 namespace tessera {
@@ -88,19 +88,17 @@ float ColorEncoding::to_linear(float v) const {
 }
 
 RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) throw std::runtime_error("cannot read image '" + path + "': " + OIIO::geterror());
-    const OIIO::ImageSpec spec = in->spec();
-    const int nc = spec.nchannels;
+    oiio::OiioImage spec;
+    std::string err;
+    if (!oiio::read(path, &spec, &err))
+        throw std::runtime_error("cannot read image '" + path + "': " + err);
+    const int nc = int(spec.channels.size());
     if (spec.width <= 0 || spec.height <= 0 || nc <= 0)
         throw std::runtime_error("image '" + path + "' is empty");
-    std::vector<float> px(size_t(spec.width) * size_t(spec.height) * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, px.data()))
-        throw std::runtime_error("cannot read image '" + path + "': " + in->geterror());
-    in->close();
+    const std::vector<float>& px = spec.pixels;
     // Integer formats hold encoded code values (OIIO normalises them to [0, 1]); float formats
     // are scene-linear already.
-    const bool decode = !spec.format.is_floating_point();
+    const bool decode = !spec.float_format;
     RgbImage img;
     img.width = spec.width;
     img.height = spec.height;
