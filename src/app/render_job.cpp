@@ -12,6 +12,7 @@
 
 #include "app/content_hash.h"
 #include "app/render_flags.h"
+#include "app/resource_check.h"
 #include "scene/parser.h"
 #include "scene/scene_builder.h"
 
@@ -28,6 +29,87 @@ std::string scene_hash(const SceneDesc& desc) {
         h = fnv1a(ss.str(), h);
     }
     return fmt::format("{:016x}", h);
+}
+
+/// The Film parameter that set the larger image edge (the Film directive when neither is given).
+[[noreturn]] void fail_at_resolution(const SceneDesc& desc, const RenderSettings& st,
+                                     const std::string& message) {
+    const ParamDict& fp = desc.film.params;
+    const Param* x = fp.find("xresolution");
+    const Param* y = fp.find("yresolution");
+    const Param* p = (y && (!x || st.height > st.width)) ? y : x;
+    if (p) fp.fail(*p, message);
+    throw SceneError(desc.film.loc, "Film \"" + desc.film.type + "\": " + message);
+}
+
+/// Counts the flags or the file set that no render can use (thread, tile and sample counts past
+/// what the sampler's integers and fixed-point sums hold), then the memory the film, tiles and
+/// per-thread images need against the memory available; each refusal names its flag or its
+/// Film/Sampler parameter with file:line:col.
+void check_resources(const RenderJob& job, const RenderCommandOptions& o) {
+    const RenderSettings& st = job.built.settings;
+    const SceneDesc& desc = job.desc;
+    if (job.threads > kMaxThreads)
+        throw FlagError(fmt::format("--threads: {} is more than the {} render threads Tessera "
+                                    "starts (this machine has {} hardware threads)",
+                                    job.threads, kMaxThreads, std::thread::hardware_concurrency()));
+    if (o.tile_size > kMaxTileSize)
+        throw FlagError(fmt::format("--tile-size: {} is more than {} pixels (a window larger than "
+                                    "the image is clipped to it anyway)",
+                                    o.tile_size, kMaxTileSize));
+    const bool stochastic = o.sampler == "stochastic";
+    if (!stochastic && tile_count_checked(job.threads, o.tile_multiplier) < 0)
+        throw FlagError(fmt::format("--tile-multiplier: {} x {} threads asks for more than {} "
+                                    "tile buffers",
+                                    o.tile_multiplier, job.threads, kMaxTiles));
+    // Sample counts: a pixel's weight sum saturates past 2^31 samples (core/fixed_point.h).
+    const uint64_t spp_asked = job.sample_end - job.sample_begin;
+    if (job.sample_end > kMaxSpp) {
+        const std::string msg = fmt::format(
+            "{} samples per pixel is more than {} (2^31): the fixed-point weight sum of a pixel "
+            "would saturate and the image be wrong",
+            job.partial ? job.sample_end : spp_asked, kMaxSpp);
+        if (job.partial) throw FlagError("--sample-range: " + o.sample_range + ": " + msg);
+        if (o.spp) throw FlagError("--spp: " + msg);
+        const Param* p = desc.sampler.params.find("pixelsamples");
+        if (p) desc.sampler.params.fail(*p, msg);
+        throw SceneError(desc.sampler.loc, msg);
+    }
+
+    RenderShape shape;
+    shape.region_width = job.region.width();
+    shape.region_height = job.region.height();
+    shape.channels = job.layout.channels();
+    shape.value_channels = job.layout.value_channels();
+    shape.border = job.splatter->border();
+    shape.stochastic = stochastic;
+    shape.threads = job.threads;
+    shape.tile_size = o.tile_size;
+    shape.tile_multiplier = o.tile_multiplier;
+    shape.png = !o.png.empty() || lower_extension(st.filename) == ".png";
+    const RenderMemory need = render_memory(shape);
+    const MemoryLimit have = available_memory();
+    // A saturated need (more than 2^64 B) is refused even where no limit was found.
+    if (need.total() <= have.bytes && need.total() != UINT64_MAX) {
+        if (job.width > kMaxImageEdge || job.height > kMaxImageEdge)
+            fail_at_resolution(desc, st, fmt::format("{}x{} is larger than {} pixels on a side",
+                                                     job.width, job.height, kMaxImageEdge));
+        return;
+    }
+    const std::string msg = fmt::format(
+        "the {}x{} image ({} channels, {} sampler, {} threads) needs {} ({}), more than the {} "
+        "available ({}); refused before rendering",
+        shape.region_width, shape.region_height, shape.channels, stochastic ? "stochastic" : "tiled",
+        job.threads, format_bytes(need.total()), need.breakdown(), format_bytes(have.bytes),
+        have.source);
+    if (need.tiles > need.master) {
+        if (stochastic)
+            throw FlagError("--threads/--sampler stochastic: one full image per thread: " + msg);
+        throw FlagError("--threads/--tile-size/--tile-multiplier: " + msg);
+    }
+    if (!o.resolution.empty()) throw FlagError("--resolution: " + msg);
+    if (!o.crop.empty()) throw FlagError("--crop: " + msg);
+    fail_at_resolution(desc, st, msg);
 }
 
 }  // namespace
@@ -85,7 +167,12 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     float radius = st.filter_radius;
     if (!o.filter.empty() && o.filter != desc.filter.type) radius = 0;  // that filter's default
     if (o.filter_radius) radius = *o.filter_radius;
-    job->filter = make_filter(filter_name, radius, st.filter_sigma);
+    try {
+        job->filter = make_filter(filter_name, radius, st.filter_sigma);
+    } catch (const std::invalid_argument& e) {
+        throw FlagError(std::string(o.filter_radius ? "--filter-radius: " : "--filter: ") +
+                        e.what());
+    }
 
     // ---- region of the image to produce ----
     IntRect& region = job->region;
@@ -123,10 +210,18 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     }
     job->unlimited = spp == 0 && !partial;
 
+    try {
+        job->splatter =
+            std::make_unique<Splatter>(layout, *job->filter, IntRect{0, 0, width, height});
+    } catch (const std::invalid_argument& e) {
+        throw FlagError(std::string(o.filter_radius ? "--filter-radius: " : "--filter: ") +
+                        e.what());
+    }
+    // Before the BVH build and any allocation that scales with the image or the threads.
+    check_resources(*job, o);
     finish_scene(built, width, height);
     job->source = std::make_unique<RenderSource>(*built.scene, *integrator, job->seed,
                                                  st.imaging_ratio);
-    job->splatter = std::make_unique<Splatter>(layout, *job->filter, IntRect{0, 0, width, height});
     job->scene_hash = scene_hash(desc);
     return job;
 }

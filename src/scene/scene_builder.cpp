@@ -57,6 +57,12 @@ SpectrumPtr normalised_emission(const ParamDict& params, const char* name, float
     return std::make_shared<DenselySampledSpectrum>(*s, float(scale / photometric));
 }
 
+/// A located error at parameter `name` when it is given and !ok (defaults are always valid).
+void require(const ParamDict& params, const char* name, bool ok, const std::string& message) {
+    if (ok) return;
+    if (const Param* p = params.find(name)) params.fail(*p, message);
+}
+
 class Builder {
 public:
     Builder(SceneDesc& desc, const BuildOptions& o) : desc_(desc), o_(o) {}
@@ -114,10 +120,14 @@ private:
                                            "ColorSpace after Film to use it for rgb values only");
         st.width = film.params.get_int("xresolution", 1280);
         st.height = film.params.get_int("yresolution", 720);
+        for (const char* n : {"xresolution", "yresolution"})
+            if (const Param* p = film.params.find(n); p && film.params.get_int(n, 1) <= 0)
+                film.params.fail(*p, "must be positive");
         if (st.width <= 0 || st.height <= 0)
             throw SceneError(film.loc, "Film: resolution must be positive");
         st.filename = film.params.get_string("filename", "pbrt.exr");
         const float iso = film.params.get_float("iso", 100);
+        require(film.params, "iso", iso > 0 && std::isfinite(iso), "must be > 0");
         film.params.get_bool("savefp16", true);
         const std::string sensor = film.params.get_string("sensor", "cie1931");
         if (sensor != "cie1931")
@@ -130,14 +140,28 @@ private:
             if (crop.size() != 4)
                 throw SceneError(film.params.find("cropwindow")->loc,
                                  "Film: parameter \"float cropwindow\" needs 4 values");
+            // pbrt-v4 clamps to [0, 1]; an empty window would render nothing.
+            const Param& cp = *film.params.find("cropwindow");
+            for (float c : crop)
+                if (!(c >= 0 && c <= 1)) film.params.fail(cp, "values must lie in [0, 1]");
+            if (!(crop[0] < crop[1]) || !(crop[2] < crop[3]))
+                film.params.fail(cp, "needs x0 < x1 and y0 < y1 (it is [x0 x1 y0 y1])");
             st.has_crop = true;
             for (int i = 0; i < 4; ++i) st.crop_window[i] = crop[size_t(i)];
         }
         if (film.type == "spectral") {
             st.spectral_film = true;
-            st.layout = FilmLayout::custom(film.params.get_int("nbuckets", 16),
-                                           film.params.get_float("lambdamin", 360),
-                                           film.params.get_float("lambdamax", 830));
+            try {
+                st.layout = FilmLayout::custom(film.params.get_int("nbuckets", 16),
+                                               film.params.get_float("lambdamin", 360),
+                                               film.params.get_float("lambdamax", 830));
+            } catch (const std::invalid_argument& e) {
+                const Param* p = film.params.find("nbuckets");
+                if (!p) p = film.params.find("lambdamin");
+                if (!p) p = film.params.find("lambdamax");
+                if (p) film.params.fail(*p, e.what());
+                throw SceneError(film.loc, std::string("Film \"spectral\": ") + e.what());
+            }
         }
         reject_unimplemented(film, "Film", {"maxcomponentvalue", "pixelbounds", "diagonal"}, o_);
 
@@ -151,22 +175,33 @@ private:
             unsupported(cam, "Camera", "perspective, orthographic");
         const float open = cam.params.get_float("shutteropen", 0);
         const float close = cam.params.get_float("shutterclose", 1);
+        require(cam.params, "shutterclose", close >= open,
+                "must not be less than shutteropen (" + std::to_string(open) + ")");
         st.imaging_ratio = (close - open) * iso / 100;
         reject_unimplemented(cam, "Camera", {"frameaspectratio"}, o_);
         CameraParams& cp = st.camera;
         cp.camera_from_world = cam.camera_from_world;
         cp.orthographic = cam.type == "orthographic";
         if (!cp.orthographic) cp.fov_degrees = cam.params.get_float("fov", 90);
+        if (!cp.orthographic)
+            require(cam.params, "fov", cp.fov_degrees > 0 && cp.fov_degrees < 180,
+                    "must lie in (0, 180) degrees");
         const auto sw = cam.params.get_floats("screenwindow");
         if (!sw.empty()) {
             if (sw.size() != 4)
                 throw SceneError(cam.params.find("screenwindow")->loc,
                                  "Camera: parameter \"float screenwindow\" needs 4 values");
+            if (!(sw[0] < sw[1]) || !(sw[2] < sw[3]))
+                cam.params.fail(*cam.params.find("screenwindow"),
+                                "needs x0 < x1 and y0 < y1 (it is [x0 x1 y0 y1])");
             cp.has_screen_window = true;
             for (int i = 0; i < 4; ++i) cp.screen_window[i] = sw[size_t(i)];
         }
         cp.lens_radius = cam.params.get_float("lensradius", 0);
         cp.focal_distance = cam.params.get_float("focaldistance", 1e6f);
+        require(cam.params, "lensradius", cp.lens_radius >= 0 && std::isfinite(cp.lens_radius),
+                "must be >= 0");
+        require(cam.params, "focaldistance", cp.focal_distance > 0, "must be > 0");
 
         // --- Sampler -----------------------------------------------------------------------------
         // integer pixelsamples (16; 4 for "independent"); integer seed (overrides --seed as in
@@ -178,7 +213,10 @@ private:
                                                        "stratified"};
         if (!samplers.count(smp.type))
             unsupported(smp, "Sampler", "independent, zsobol, sobol, paddedsobol, halton, pmj02bn, stratified");
-        st.spp = uint64_t(std::max(1, smp.params.get_int("pixelsamples", smp.type == "independent" ? 4 : 16)));
+        const int pixelsamples =
+            smp.params.get_int("pixelsamples", smp.type == "independent" ? 4 : 16);
+        require(smp.params, "pixelsamples", pixelsamples >= 1, "must be >= 1");
+        st.spp = uint64_t(pixelsamples);
         if (smp.params.has("seed")) {
             st.seed = uint64_t(smp.params.get_int("seed", 0));
             st.seed_from_file = true;
@@ -202,6 +240,7 @@ private:
         static const std::set<std::string> same_image = {"bdpt",       "mlt",        "sppm",
                                                          "lightpath", "simplepath", "randomwalk"};
         st.integrator.max_depth = integ.params.get_int("maxdepth", 5);
+        require(integ.params, "maxdepth", st.integrator.max_depth >= 0, "must be >= 0");
         if (!o_.integrator_override.empty()) {
             // The flag decides (make_integrator checks its name); the file's other integrator
             // parameters belong to an integrator that is not used.
@@ -245,8 +284,13 @@ private:
         if (xr != yr)
             throw SceneError(flt.loc, "PixelFilter \"" + flt.type +
                                           "\": xradius and yradius differ; Tessera's filters are square");
+        // The splatter reaches at most 31 pixels; 0 or less would silently mean the default.
+        require(flt.params, "xradius", xr > 0 && xr <= 30, "must lie in (0, 30] pixels");
+        require(flt.params, "yradius", yr > 0 && yr <= 30, "must lie in (0, 30] pixels");
         st.filter_radius = xr;
         st.filter_sigma = flt.params.get_float("sigma", 0.5f);
+        require(flt.params, "sigma", st.filter_sigma > 0 && std::isfinite(st.filter_sigma),
+                "must be > 0");
         if (std::abs(flt.params.get_float("B", 1.0f / 3) - 1.0f / 3) > 1e-6f ||
             std::abs(flt.params.get_float("C", 1.0f / 3) - 1.0f / 3) > 1e-6f)
             throw SceneError(flt.loc, "PixelFilter \"mitchell\": only B = C = 1/3 is supported");
@@ -336,6 +380,7 @@ private:
         e.two_sided = a.params.get_bool("twosided", false);
         e.scale = a.params.get_float("scale", 1);
         e.power = a.params.get_float("power", 0);
+        require(a.params, "power", e.power >= 0, "must be >= 0 (0: off)");
         e.Le = normalised_emission(a.params, "L", e.scale, a.loc);
         e.params = &a.params;
         e.loc = a.loc;
@@ -471,6 +516,7 @@ private:
         if (l.type == "point") {
             float scale = l.params.get_float("scale", 1);
             const float power = l.params.get_float("power", 0);
+            require(l.params, "power", power >= 0, "must be >= 0 (0: off)");
             if (power > 0) scale *= power / (4 * kPi);
             SpectrumPtr I = normalised_emission(l.params, "I", scale, l.loc);
             const Vec3f from = l.params.get_point3("from", {0, 0, 0});
@@ -483,6 +529,10 @@ private:
             const float cone = l.params.get_float("coneangle", 30);
             const float delta = l.params.get_float("conedelta", 5);
             const float power = l.params.get_float("power", 0);
+            require(l.params, "power", power >= 0, "must be >= 0 (0: off)");
+            require(l.params, "coneangle", cone > 0 && cone <= 180, "must lie in (0, 180] degrees");
+            require(l.params, "conedelta", delta >= 0 && delta <= cone,
+                    "must lie in [0, coneangle] degrees");
             if (power > 0) {
                 const float ce = std::cos(cone * kPi / 180), cs = std::cos((cone - delta) * kPi / 180);
                 scale *= power / (2 * kPi * ((1 - cs) + (cs - ce) / 2));
@@ -500,6 +550,7 @@ private:
             // to (0,0,1): light travels from `from` towards `to`.
             float scale = l.params.get_float("scale", 1);
             const float e = l.params.get_float("illuminance", 0);
+            require(l.params, "illuminance", e >= 0, "must be >= 0 (0: off)");
             if (e > 0) scale *= e;
             SpectrumPtr E = normalised_emission(l.params, "L", scale, l.loc);
             const Vec3f from = l.params.get_point3("from", {0, 0, 0});
@@ -551,6 +602,7 @@ private:
             float scale = l.params.get_float("scale", 1) /
                           float(spectrum_to_photometric(*RgbColorSpace::srgb().illuminant()));
             const float e = l.params.get_float("illuminance", 0);
+            require(l.params, "illuminance", e >= 0, "must be >= 0 (0: off)");
             if (e > 0) {
                 const double e_map = ImageInfiniteLight::upper_hemisphere_illuminance(rgb, img.width);
                 if (!(e_map > 0))
@@ -571,6 +623,7 @@ private:
             reject_unimplemented(l, "LightSource", {"portal"}, o_);
             float scale = l.params.get_float("scale", 1);
             const float e = l.params.get_float("illuminance", 0);
+            require(l.params, "illuminance", e >= 0, "must be >= 0 (0: off)");
             if (e > 0) scale *= e / kPi;
             SpectrumPtr L = normalised_emission(l.params, "L", scale, l.loc);
             scene_->add_infinite_light(std::make_shared<UniformInfiniteLight>(L));

@@ -51,3 +51,11 @@ add_test(NAME cli.control
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/control)
 # 300 s: it passes in ~40 s alone, but on 2 loaded cores a passing run took over 120 s.
 set_tests_properties(cli.control PROPERTIES LABELS golden TIMEOUT 300)
+
+# Hardening: resource refusals (memory, counts, out-of-domain parameters) before any sample,
+# output paths checked before rendering, a failed final write saved elsewhere, kill -9 during
+# the final write, the tessera ctl flood.
+add_test(NAME cli.hardening
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hardening)
+set_tests_properties(cli.hardening PROPERTIES LABELS "golden;cli" TIMEOUT 300)
