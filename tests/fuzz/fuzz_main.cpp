@@ -5,9 +5,16 @@
 #ifdef TESSERA_FUZZ_OIIO
 #include <OpenImageIO/imageio.h>
 
+#include "fuzz_util.h"
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
     // One thread: OpenImageIO's pool would otherwise outlive each input (and each report).
     OIIO::attribute("threads", 1);
+    // Warm-up: an unreadable file makes OpenImageIO try every format plugin once (DICOM loads a
+    // dictionary for about a second), so that one-off cost is not charged to the first input
+    // that fails to decode.
+    const std::string junk = tessera::fuzz::write_temp_file("warmup.img", "junk", 4);
+    OIIO::ImageInput::open(junk);
     return 0;
 }
 #endif
