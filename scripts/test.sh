@@ -8,7 +8,9 @@
 #              nproc), TESSERA_SANITIZE (run the main suite under that sanitizer),
 #              TESSERA_SKIP_TSAN=1 (skip the TSan step), TSAN_FILTER (gtest filter, default
 #              'Render*:*Queue*:*Sampler*:*Batch*'); tests/tsan.supp is used if present;
-#              TESSERA_SKIP_ASAN=1 (skip the ASan+UBSan step).
+#              TESSERA_SKIP_ASAN=1 (skip the ASan+UBSan step); TESSERA_FUZZ_SECONDS=N (also
+#              run every libFuzzer harness N s with scripts/fuzz; off by default: the fuzz
+#              build and 7 × 30 s do not fit the CI budget, the regression inputs run as unit).
 set -Euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -29,6 +31,7 @@ setup_status="not run"
 ctest_status="not run"
 tsan_status="not run"
 asan_status="not run"
+fuzz_status="not run"
 failed=0
 start_s=$SECONDS
 
@@ -36,7 +39,8 @@ summary() {
     local verdict="PASSED"
     ((failed)) && verdict="FAILED"
     echo "test.sh: ${verdict}: setup ${setup_status}; ctest ${ctest_status};" \
-        "tsan ${tsan_status}; asan+ubsan ${asan_status} ($((SECONDS - start_s)) s)"
+        "tsan ${tsan_status}; asan+ubsan ${asan_status}; fuzz ${fuzz_status}" \
+        "($((SECONDS - start_s)) s)"
 }
 
 # --- Build -----------------------------------------------------------------------------------
@@ -133,6 +137,15 @@ else
             asan_status="FAILED (exit $?)"
             failed=1
         fi
+    fi
+fi
+
+if [[ -n "${TESSERA_FUZZ_SECONDS:-}" ]]; then
+    if JOBS="$jobs" scripts/fuzz --seconds "$TESSERA_FUZZ_SECONDS"; then
+        fuzz_status="ok (${TESSERA_FUZZ_SECONDS} s each)"
+    else
+        fuzz_status="FAILED"
+        failed=1
     fi
 fi
 
