@@ -22,6 +22,7 @@
 #include "app/control_server.h"
 #include "app/render_flags.h"
 #include "app/render_job.h"
+#include "app/resource_check.h"
 #include "app/stop_signals.h"
 #include "film/exr_io.h"
 #include "film/partial_file.h"
@@ -133,6 +134,18 @@ int render(const RenderCommandOptions& cmdline) {
     }
     if (o.scene.empty()) throw FlagError("a scene file is required (or --resume CHECKPOINT)");
     check_output_flag(o);
+    // Every file a render writes goes to a directory that takes it, checked before the scene is
+    // even read: a render must not run for an hour and then find nowhere to put its image.
+    for (const auto& [flag, path] : {std::pair<const char*, const std::string&>{"-o/--output", o.output},
+                                     {"--png", o.png},
+                                     {"--checkpoint", o.checkpoint},
+                                     {"--stats-json", o.stats_json}}) {
+        if (path.empty()) continue;
+        const std::string why = output_path_problem(path);
+        if (!why.empty())
+            throw FlagError(std::string(flag) + ": " + path + ": " + why +
+                            "; refused before rendering");
+    }
     if (!(o.checkpoint_every > 0))
         throw FlagError("--checkpoint-every: must be > 0 seconds");
     if ((!o.checkpoint.empty() || ck) && o.sampler == "stochastic")
@@ -196,6 +209,14 @@ int render(const RenderCommandOptions& cmdline) {
             std::cerr << "tessera: warning: Film \"filename\" " << st.filename
                       << " is not an EXR; writing " << output << "\n";
         if (partial) output += ".tspart";
+        const std::string why = output_path_problem(output);
+        if (!why.empty()) {
+            const std::string msg = "cannot write " + output + ": " + why +
+                                    "; refused before rendering (or give -o)";
+            if (const Param* p = job->desc.film.params.find("filename"))
+                job->desc.film.params.fail(*p, msg);
+            throw FlagError("Film \"filename\" (default " + st.filename + "): " + msg);
+        }
     }
     TonemapOptions tm;
     tm.exposure = o.exposure;
@@ -291,6 +312,64 @@ int render(const RenderCommandOptions& cmdline) {
         pi.spp = counts.empty() ? 0 : *std::min_element(counts.begin(), counts.end());
         pi.extra = checkpoint_extra(o, identity, counts);
         write_partial(path, f, pi);  // temp file + rename: a crash keeps the previous one
+    };
+
+    // The final image where asked or, when that write fails anyway (disk full, directory removed
+    // during the render), beside the checkpoint, in $TMPDIR or /tmp, and failing that the
+    // checkpoint there: a finished render is never lost. Never throws; `rescued` says where.
+    std::string rescued;
+    auto write_final = [&](double secs) {
+        try {
+            write_outputs(film, secs, output, o.png);
+            return;
+        } catch (const std::exception& e) {
+            std::cerr << "tessera render: error: " << e.what() << "\n";
+        }
+        namespace fs = std::filesystem;
+        std::vector<std::string> dirs;
+        if (!checkpoint_on_stop.empty())
+            dirs.push_back(fs::path(checkpoint_on_stop).parent_path().string());
+        if (const char* t = std::getenv("TMPDIR"); t && *t) dirs.push_back(t);
+        dirs.push_back("/tmp");
+        for (std::string& d : dirs)
+            if (d.empty()) d = ".";
+        const std::string tag = ".rescued-" + std::to_string(getpid());
+        auto beside = [&](const std::string& dir, const std::string& name) {
+            const fs::path n = fs::path(name).filename();
+            return (fs::path(dir) / (n.stem().string() + tag + n.extension().string())).string();
+        };
+        std::vector<std::string> tried;
+        for (const std::string& d : dirs) {
+            if (std::find(tried.begin(), tried.end(), d) != tried.end()) continue;
+            tried.push_back(d);
+            const std::string exr = beside(d, output);
+            const std::string png = o.png.empty() ? "" : beside(d, o.png);
+            try {
+                write_outputs(film, secs, exr, png);
+                rescued = exr + (png.empty() ? "" : " and " + png);
+                std::cerr << "tessera render: the image could not be written to " << output
+                          << "; it is saved as " << rescued << " instead\n";
+                return;
+            } catch (const std::exception& e) {
+                std::cerr << "tessera render: error: " << e.what() << "\n";
+            }
+        }
+        for (const std::string& d : tried) {
+            const std::string ck_path = beside(d, replace_extension(output, ".checkpoint"));
+            try {
+                write_checkpoint(film, ck_path);
+                if (so.kind != SamplerOptions::Kind::kTiled) break;
+                rescued = "checkpoint " + ck_path;
+                std::cerr << "tessera render: no image could be written; the render is kept as "
+                             "the checkpoint " << ck_path << " (tessera render --resume "
+                          << ck_path << " -o NEW.exr writes it)\n";
+                return;
+            } catch (const std::exception& e) {
+                std::cerr << "tessera render: error: " << e.what() << "\n";
+            }
+        }
+        rescued = "nothing";
+        std::cerr << "tessera render: error: the rendered image could not be saved anywhere\n";
     };
 
     const uint64_t target_spp = unlimited ? 0 : sample_end - sample_begin;
@@ -430,7 +509,7 @@ int render(const RenderCommandOptions& cmdline) {
                     if (signals.signal() == 0) stop_by_user.store(true);
                     // A partial stands for its whole sample range (tessera merge trusts it), so
                     // a stopped --sample-range render leaves only its checkpoint behind.
-                    if (!partial) write_outputs(f, seconds(), output, o.png);
+                    if (!partial) write_final(seconds());
                     write_checkpoint(f, checkpoint_on_stop);
                     const std::string wrote =
                         partial ? (checkpoint_on_stop.empty() ? std::string("nothing")
@@ -477,7 +556,7 @@ int render(const RenderCommandOptions& cmdline) {
     keys.reset();  // terminal mode back before the summary is printed
     progress.finish();
     if (!stats.stopped_early) {
-        write_outputs(film, stats.wall_seconds, output, o.png);
+        write_final(stats.wall_seconds);
         if (!o.checkpoint.empty()) write_checkpoint(film, o.checkpoint);
     }
     if (tev) {
@@ -510,9 +589,11 @@ int render(const RenderCommandOptions& cmdline) {
         std::cerr << fmt::format("rendered {} samples in {:.2f} s ({:.4g} samples/s, {} threads, {})\n",
                                  stats.samples, stats.wall_seconds, stats.samples_per_second,
                                  threads, o.sampler);
-        if (!(partial && stats.stopped_early))
+        if (!(partial && stats.stopped_early) && rescued.empty())
             std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
     }
+    // 3: rendered, but the image is not where it was asked for (the message said where it is).
+    if (!rescued.empty()) return 3;
     if (stop_by_user.load()) return 0;
     if (signals.signal() == SIGINT) return 130;
     if (signals.signal() == SIGTERM) return 143;

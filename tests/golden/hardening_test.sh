@@ -69,5 +69,112 @@ printf '%s\n%s\n' 'Film "rgb" "float cropwindow" [0.5 0.2 0 1]' "$world" > crop.
 refused cropwindow 'crop.pbrt:1:12: error: Film "rgb": parameter "float cropwindow": needs x0 < x1' \
     crop.pbrt -o out.exr
 
+# ---- 2. nothing rendered is lost ----
+# Output paths are checked before the scene is read: a render of 10^5 spp would take minutes,
+# so returning within 10 s with no progress line shows that no sample was drawn.
+slow=(--resolution 64x64 --spp 100000 --threads 2)
+refused output_dir_missing '-o/--output: /nonexistent-tessera/dir/x.exr: directory /nonexistent-tessera/dir does not exist; refused before rendering' \
+    "$scene" -o /nonexistent-tessera/dir/x.exr "${slow[@]}"
+refused png_dir_missing '--png: /nonexistent-tessera/y.png: directory /nonexistent-tessera does not exist; refused before rendering' \
+    "$scene" -o out.exr --png /nonexistent-tessera/y.png "${slow[@]}"
+touch plainfile
+refused output_dir_is_file '-o/--output: plainfile/x.exr: plainfile is not a directory' \
+    "$scene" -o plainfile/x.exr "${slow[@]}"
+refused checkpoint_dir_missing '--checkpoint: /nonexistent-tessera/c.ck: directory /nonexistent-tessera does not exist' \
+    "$scene" -o out.exr --checkpoint /nonexistent-tessera/c.ck "${slow[@]}"
+printf '%s\n%s\n' 'Film "rgb" "string filename" "/nonexistent-tessera/pic.png"' "$world" > fname.pbrt
+refused film_filename_dir_missing 'fname.pbrt:1:12: error: Film "rgb": parameter "string filename": cannot write /nonexistent-tessera/pic.exr: directory /nonexistent-tessera does not exist; refused before rendering' \
+    fname.pbrt "${slow[@]}"
+# A directory without write permission: chmod for a user, a read-only tmpfs for root (which
+# chmod does not stop).
+mkdir -p ro
+if [ "$(id -u)" -eq 0 ]; then
+    mount -t tmpfs -o ro,size=64k tmpfs ro 2>/dev/null && ro_mounted=1 || ro_mounted=0
+else
+    chmod 555 ro && ro_mounted=1
+fi
+if [ "$ro_mounted" -eq 1 ]; then
+    refused output_dir_readonly '-o/--output: ro/x.exr: directory ro is not writable' \
+        "$scene" -o ro/x.exr "${slow[@]}"
+    if [ "$(id -u)" -eq 0 ]; then umount ro; else chmod 755 ro; fi
+else
+    echo "hardening_test: skipped output_dir_readonly (cannot mount a read-only tmpfs)"
+fi
+
+# rescued NAME EXPECTED_HASH: exit 3, "saved as P" on stderr, P an image with that hash.
+rescued() {
+    local name=$1 want=$2 rc=$3
+    local p ok=1
+    [ "$rc" -eq 3 ] || { echo "$name: exit $rc, wanted 3"; ok=0; }
+    p=$(sed -n 's/.*; it is saved as \([^ ]*\.exr\).*/\1/p' stderr.txt)
+    if [ -z "$p" ] || [ "$(hash_of "$p" 2>/dev/null)" != "$want" ]; then
+        echo "$name: no rescued image with the render's hash (got '$p')"; ok=0
+    fi
+    [ $ok -eq 1 ] || sed 's/^/    /' stderr.txt
+    check "$name" test $ok -eq 1
+}
+mkdir -p tmp
+export TMPDIR=$work/tmp
+small=(--resolution 96x96 --spp 16 --seed 5 --threads 2 --quiet)
+"$tessera" render "$scene" -o ref.exr "${small[@]}" || echo "reference render failed"
+ref_hash=$(hash_of ref.exr)
+# The output directory removed while rendering: the image goes to $TMPDIR.
+mkdir -p gone
+(wait_for 30 test -e "$TESSERA_RUNTIME_DIR" && sleep 0.5; rm -rf gone) &
+"$tessera" render "$scene" -o gone/x.exr --resolution 96x96 --spp 3000 --seed 5 --threads 2 \
+    --quiet 2>stderr.txt
+rc=$?
+wait
+p=$(sed -n 's/.*; it is saved as \([^ ]*\.exr\).*/\1/p' stderr.txt)
+check removed_dir_rescued_exit3 test "$rc" -eq 3
+check removed_dir_rescued_in_tmpdir test -s "${p:-/nonexistent}"
+case "$p" in "$TMPDIR"/x.rescued-*.exr) passes=$((passes + 1)) ;;
+    *) echo "FAILED: removed_dir_rescued_where ($p)"; sed 's/^/    /' stderr.txt; fails=$((fails + 1)) ;; esac
+# A full disk: a 16 KiB tmpfs (root) and a 42 KB EXR; it is rescued to $TMPDIR, same pixels.
+if [ "$(id -u)" -eq 0 ] && mkdir -p full && mount -t tmpfs -o size=16k tmpfs full 2>/dev/null; then
+    "$tessera" render "$scene" -o full/x.exr "${small[@]}" 2>stderr.txt
+    rescued full_disk_rescued "$ref_hash" $?
+    check full_disk_no_leftover test -z "$(ls full)"
+    umount full
+else
+    echo "hardening_test: skipped full_disk_rescued (needs root to mount a small tmpfs)"
+fi
+# A file size limit (ulimit -f; SIGXFSZ ignored so write() fails with EFBIG): no place takes
+# the image, so the render fails clearly, never exits 0, and leaves no truncated image.
+(trap '' XFSZ; ulimit -f 16; exec "$tessera" render "$scene" -o fsize.exr "${small[@]}") 2>stderr.txt
+rc=$?
+check ulimit_f_nonzero test "$rc" -ne 0
+check ulimit_f_message grep -q "cannot write EXR 'fsize.exr'" stderr.txt
+check ulimit_f_no_truncated_image test ! -e fsize.exr
+
+# kill -9 during the final write: out.exr is the previous image or the complete new one, never a
+# truncated file. The kill comes when the temp file appears (the write has begun), then later.
+"$tessera" render "$scene" -o prev.exr --resolution 600x600 --spp 1 --seed 1 --quiet
+prev_hash=$(hash_of prev.exr)
+"$tessera" render "$scene" -o new.exr --resolution 600x600 --spp 1 --seed 2 --quiet
+new_hash=$(hash_of new.exr)
+hits=0
+for delay in 0 0.02 0.05 0.1 0.2 0.4; do
+    cp prev.exr out.exr
+    rm -f out.exr.tmp
+    "$tessera" render "$scene" -o out.exr --resolution 600x600 --spp 1 --seed 2 --quiet &
+    pid=$!
+    wait_for 60 test -e out.exr.tmp
+    sleep "$delay"
+    kill -9 $pid 2>/dev/null
+    wait $pid 2>/dev/null
+    [ -e out.exr.tmp ] && hits=$((hits + 1))
+    h=$(hash_of out.exr 2>/dev/null)
+    if [ "$h" = "$prev_hash" ] || [ "$h" = "$new_hash" ]; then
+        passes=$((passes + 1))
+    else
+        echo "FAILED: kill9_during_write (delay $delay): out.exr is neither image (hash '$h')"
+        fails=$((fails + 1))
+    fi
+done
+# At least one kill must have landed inside the write (its temp file left behind).
+echo "hardening_test: $hits of 6 kill -9 landed inside the final write"
+check kill9_hit_the_write test $hits -ge 1
+
 echo "hardening_test: $passes passed, $fails failed"
 [ $fails -eq 0 ]
