@@ -79,11 +79,13 @@ void read_each(const std::vector<std::string>& paths, int jobs, std::vector<Seen
     std::mutex mutex;
     std::map<size_t, std::string> errors;
     auto worker = [&] {
+        std::optional<PartialFile> buffer;  // one film per reader thread, reused for every file
         for (;;) {
             const size_t i = next.fetch_add(1);
             if (i >= paths.size() || failed.load()) return;
             try {
-                PartialFile p = read_partial(paths[i]);
+                read_partial_into(paths[i], buffer);
+                PartialFile& p = *buffer;
                 Seen s;
                 s.read = true;
                 s.info = p.info;

@@ -3,10 +3,15 @@
 #include "film/partial_file.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 namespace tessera {
 
@@ -16,19 +21,52 @@ constexpr char kMagic[8] = {'T', 'S', 'R', 'P', 'A', 'R', 'T', '1'};
 constexpr uint64_t kMaxString = uint64_t(1) << 30;
 constexpr int kMaxSide = 1 << 20;
 
-struct Fnv1a {
-    uint64_t h = 14695981039346656037ull;
-    void update(const unsigned char* b, size_t n) {
-        for (size_t i = 0; i < n; ++i) {
-            h ^= b[i];
-            h *= 1099511628211ull;
+/// The file checksum over every byte before it: XXH3-64 (libxxhash, header-only) in version 2;
+/// FNV-1a in version 1, which is still read. FNV-1a is one multiply per byte in a dependency
+/// chain (~170 MB/s, slower than the page cache, and most of a merge's time). Until the version
+/// field is read both run; `select` keeps the version's one.
+class Checksum {
+  public:
+    Checksum() { XXH3_64bits_reset(&xxh_); }
+    void select(uint32_t version) {
+        fnv_on_ = version == 1;
+        xxh_on_ = !fnv_on_;
+    }
+    void update(const void* p, size_t n) {
+        if (xxh_on_) XXH3_64bits_update(&xxh_, p, n);
+        if (fnv_on_) {
+            const auto* b = static_cast<const unsigned char*>(p);
+            for (size_t i = 0; i < n; ++i) fnv_ = (fnv_ ^ b[i]) * 1099511628211ull;
         }
     }
+    uint64_t value() const { return xxh_on_ ? XXH3_64bits_digest(&xxh_) : fnv_; }
+
+  private:
+    XXH3_state_t xxh_;
+    uint64_t fnv_ = 14695981039346656037ull;
+    bool xxh_on_ = true, fnv_on_ = true;
 };
+
+/// Little-endian int64 sums <-> bytes, in place (a no-op on little-endian hosts).
+void to_from_little_endian(int64_t* v, size_t n) {
+    if constexpr (std::endian::native == std::endian::big) {
+        for (size_t i = 0; i < n; ++i) {
+            uint64_t u = uint64_t(v[i]), r = 0;
+            for (int k = 0; k < 8; ++k) r |= ((u >> (8 * k)) & 0xff) << (8 * (7 - k));
+            v[i] = int64_t(r);
+        }
+    }
+}
+
+/// Sums move in chunks of this many values: large enough for the checksum and the stream to run
+/// at memory speed, small enough that a big-endian host's copy stays small.
+constexpr size_t kSumChunk = size_t(1) << 17;
 
 class Writer {
   public:
-    explicit Writer(const std::string& path) : out_(path, std::ios::binary | std::ios::trunc) {}
+    explicit Writer(const std::string& path) : out_(path, std::ios::binary | std::ios::trunc) {
+        hash_.select(kPartialVersion);
+    }
     bool ok() const { return bool(out_); }
     void raw(const void* p, size_t n) {
         const auto* b = static_cast<const unsigned char*>(p);
@@ -56,25 +94,24 @@ class Writer {
         raw(s.data(), s.size());
     }
     void i64s(const std::vector<int64_t>& v) {
-        // Chunked so a large film is not duplicated in memory.
-        unsigned char buf[8 * 4096];
-        size_t k = 0;
-        for (int64_t x : v) {
-            const uint64_t u = uint64_t(x);
-            for (int i = 0; i < 8; ++i) buf[k++] = uint8_t(u >> (8 * i));
-            if (k == sizeof buf) {
-                raw(buf, k);
-                k = 0;
+        std::vector<int64_t> chunk;
+        for (size_t done = 0; done < v.size(); done += kSumChunk) {
+            const size_t n = std::min(kSumChunk, v.size() - done);
+            const int64_t* p = v.data() + done;
+            if constexpr (std::endian::native == std::endian::big) {
+                chunk.assign(p, p + n);
+                to_from_little_endian(chunk.data(), n);
+                p = chunk.data();
             }
+            raw(p, n * 8);
         }
-        if (k) raw(buf, k);
     }
-    uint64_t hash() const { return hash_.h; }
+    uint64_t hash() const { return hash_.value(); }
     void close() { out_.close(); }
 
   private:
     std::ofstream out_;
-    Fnv1a hash_;
+    Checksum hash_;
 };
 
 class Reader {
@@ -92,7 +129,7 @@ class Reader {
         if (n > size_ - pos_) fail(std::string("truncated (reading ") + what + ")");
         in_.read(static_cast<char*>(p), std::streamsize(n));
         if (!in_) fail(std::string("read error (reading ") + what + ")");
-        hash_.update(static_cast<const unsigned char*>(p), n);
+        hash_.update(p, n);
         pos_ += n;
     }
     uint64_t u64(const char* what) {
@@ -125,27 +162,21 @@ class Reader {
     }
     void i64s(std::vector<int64_t>& v) {
         if (uint64_t(v.size()) * 8 > size_ - pos_) fail("truncated (reading the sums)");
-        unsigned char buf[8 * 4096];
-        size_t done = 0;
-        while (done < v.size()) {
-            const size_t n = std::min(v.size() - done, sizeof buf / 8);
-            raw(buf, n * 8, "the sums");
-            for (size_t k = 0; k < n; ++k) {
-                uint64_t u = 0;
-                for (int i = 0; i < 8; ++i) u |= uint64_t(buf[8 * k + i]) << (8 * i);
-                v[done + k] = int64_t(u);
-            }
-            done += n;
+        for (size_t done = 0; done < v.size(); done += kSumChunk) {
+            const size_t n = std::min(kSumChunk, v.size() - done);
+            raw(v.data() + done, n * 8, "the sums");
+            to_from_little_endian(v.data() + done, n);
         }
     }
-    uint64_t hash() const { return hash_.h; }
+    void select_checksum(uint32_t version) { hash_.select(version); }
+    uint64_t hash() const { return hash_.value(); }
     uint64_t remaining() const { return size_ - pos_; }
 
   private:
     std::string path_;
     std::ifstream in_;
     uint64_t size_ = 0, pos_ = 0;
-    Fnv1a hash_;
+    Checksum hash_;
 };
 
 std::string range_text(uint64_t a, uint64_t b) {
@@ -204,15 +235,34 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
     }
 }
 
+namespace {
+
+/// True when `film` has exactly the layout, size and region read from a file.
+bool same_shape(const Film& film, const FilmLayout& l, int width, int height, const IntRect& region) {
+    const FilmLayout& f = film.layout();
+    return f.mode == l.mode && f.bands == l.bands && f.lambda_min == l.lambda_min &&
+           f.lambda_max == l.lambda_max && f.preset == l.preset && film.width() == width &&
+           film.height() == height && film.region() == region;
+}
+
+}  // namespace
+
 PartialFile read_partial(const std::string& path) {
+    std::optional<PartialFile> p;
+    read_partial_into(path, p);
+    return std::move(*p);
+}
+
+void read_partial_into(const std::string& path, std::optional<PartialFile>& into) {
     Reader rd(path);
     char magic[8];
     rd.raw(magic, 8, "the magic");
     if (std::memcmp(magic, kMagic, 8) != 0) rd.fail("not a Tessera partial file (bad magic)");
     const uint32_t version = rd.u32("the version");
-    if (version != kPartialVersion)
-        rd.fail("unsupported version " + std::to_string(version) + " (expected " +
+    if (version != kPartialVersion && version != 1)
+        rd.fail("unsupported version " + std::to_string(version) + " (expected 1 or " +
                 std::to_string(kPartialVersion) + ")");
+    rd.select_checksum(version);
 
     const uint32_t mode = rd.u32("the layout");
     const int32_t bands = rd.i32("the layout");
@@ -265,7 +315,14 @@ PartialFile read_partial(const std::string& path) {
     info.sample_end = rd.u64("the sample range");
     info.spp = rd.u64("spp");
 
-    PartialFile pf{info, Film(layout, width, height, region)};
+    if (into && same_shape(into->film, layout, width, height, region)) {
+        into->info = info;  // the same film again: keep its memory, zero its state
+        into->film.metadata().clear();
+        into->film.accum().clear();
+    } else {
+        into.emplace(PartialFile{info, Film(layout, width, height, region)});
+    }
+    PartialFile& pf = *into;
     const uint64_t n_meta = rd.u64("the metadata count");
     if (n_meta > rd.remaining() / 16) rd.fail("bad metadata count");
     for (uint64_t i = 0; i < n_meta; ++i) {
@@ -284,7 +341,6 @@ PartialFile read_partial(const std::string& path) {
     const uint64_t stored = rd.u64("the checksum");
     if (stored != expect) rd.fail("checksum mismatch (file corrupted)");
     if (rd.remaining() != 0) rd.fail("trailing bytes after the checksum");
-    return pf;
 }
 
 PartialFile merge_partial_files(const std::vector<PartialFile>& parts) {

@@ -10,10 +10,11 @@
 //   metadata:   u64 n, then n × (str key, str value)     (Film::metadata())
 //   extra:      str                                      (opaque, e.g. the sampler's counts)
 //   sums:       u64 n = region w·h·channels, then n × i64 (AccumBuffer::data(), row-major)
-//   checksum:   u64 FNV-1a of every byte before it
+//   checksum:   u64 XXH3-64 of every byte before it (version 1, still read: FNV-1a)
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,7 @@ struct PartialFile {
     Film film;  ///< sums, overflow count and metadata as written
 };
 
-inline constexpr uint32_t kPartialVersion = 1;
+inline constexpr uint32_t kPartialVersion = 2;
 
 /// Writes film's exact state and info to path (via path + ".tmp" and a rename). Throws
 /// std::runtime_error naming the path.
@@ -45,6 +46,11 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
 /// Reads a partial file, validating magic, version, layout, sizes, length and checksum. Throws
 /// std::runtime_error naming the path and what is wrong.
 PartialFile read_partial(const std::string& path);
+
+/// read_partial into `into`, reusing its film's memory when the file has the same layout, size
+/// and region (a merge reads many same-shaped files: a fresh film per file costs more in page
+/// faults and unmapping than reading it). On an error `into` holds an unspecified film.
+void read_partial_into(const std::string& path, std::optional<PartialFile>& into);
 
 /// Exact merge: sums added as int64 (saturating, overflows counted), overflow counts added.
 /// Refuses render checkpoints (extra starting with "tessera-checkpoint"). Requires at least

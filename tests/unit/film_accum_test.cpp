@@ -381,6 +381,41 @@ TEST(FilmAccum, MismatchedPartialsAreRefused) {
     (void)all;
 }
 
+TEST(FilmAccum, VersionOnePartialFilesWithTheirFnvChecksumAreStillRead) {
+    // Version 2 changed only the checksum (FNV-1a -> XXH3-64, for merge speed); a version-1 file
+    // (what Tessera wrote before) must still read, with the same sums.
+    Film film(FilmLayout::aov(), 4, 3, {0, 0, 4, 3});
+    film.accum().add(1, 1, 0, 1.5);
+    film.accum().add(3, 2, 1, -2.25);
+    const std::string path = temp_path("v1.tpart");
+    write_partial(path, film, info_for(0, 1));
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    ASSERT_EQ(bytes[8], char(kPartialVersion));
+    bytes[8] = 1;
+    bytes.resize(bytes.size() - 8);
+    uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+    for (int i = 0; i < 8; ++i) bytes.push_back(char(uint8_t(h >> (8 * i))));
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out << bytes;
+    }
+    const PartialFile v1 = read_partial(path);
+    EXPECT_EQ(v1.film.accum().data(), film.accum().data());
+    // The same bytes under version 2's checksum are corrupt.
+    bytes[8] = 2;
+    {
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out << bytes;
+    }
+    EXPECT_THROW(read_partial(path), std::runtime_error);
+    std::filesystem::remove(path);
+}
+
 TEST(FilmAccum, CorruptPartialFilesAreRejected) {
     Film film(FilmLayout::aov(), 4, 3, {0, 0, 4, 3});
     film.accum().add(1, 1, 0, 1.5);
@@ -409,7 +444,7 @@ TEST(FilmAccum, CorruptPartialFilesAreRejected) {
     bad[0] = 'X';
     expect_error(bad, "magic");
     bad = bytes;
-    bad[8] = 2;
+    bad[8] = 9;  // no such version
     expect_error(bad, "version");
     bad = bytes;
     bad[bytes.size() - 20] ^= 1;  // inside the sums
