@@ -2,6 +2,7 @@
 // into sampler requests, with replies sent once the merge thread has done the write.
 #include "app/control_server.h"
 
+#include <pthread.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -50,9 +51,31 @@ ControlServer::ControlServer(ImageSampler& sampler, std::function<std::string()>
 }
 
 ControlServer::~ControlServer() {
-    done_.store(true);
+    {
+        std::lock_guard<std::mutex> lock(wake_mutex_);
+        done_.store(true);
+    }
+    wake_.notify_all();  // end the idle wait now, not after its 50 ms
     if (thread_.joinable()) thread_.join();
-    if (queue_) queue_->purge_stale(pid_, 0);  // nothing addressed to us outlives us
+    if (!queue_) return;
+    // The last replies (a `ctl stop`'s "stopped; wrote ...") still go out: up to 2 s for room.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    for (;;) {
+        flush_replies();
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (outbox_.empty()) break;
+        }
+        if (std::chrono::steady_clock::now() > until) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (warnings_ > 10)
+        std::cerr << fmt::format("tessera: {} control-message warnings in all\n", warnings_);
+    if (dropped_ > 0 || !outbox_.empty())
+        std::cerr << fmt::format("tessera: warning: {} tessera ctl replies were not delivered "
+                                 "(their senders had exited or never read them)\n",
+                                 dropped_ + outbox_.size());
+    queue_->purge_stale(pid_, 0);  // nothing addressed to us outlives us
 }
 
 void ControlServer::reply(uint64_t token, bool ok, const std::string& text) {
@@ -79,35 +102,83 @@ void ControlServer::send_reply(const ControlMessage& req, bool ok, const std::st
     r.ok = ok;
     r.command = req.command;
     r.argument = text;
-    if (!queue_->send(r))  // a full queue loses the reply, never stalls the render
-        std::cerr << ("tessera: warning: could not reply to tessera ctl (PID " +
-                      std::to_string(req.from_pid) + "): " + std::strerror(errno) + "\n");
+    std::lock_guard<std::mutex> lock(mutex_);
+    outbox_.push_back({std::move(r), std::chrono::steady_clock::now()});
+}
+
+void ControlServer::flush_replies() {
+    for (;;) {
+        Outgoing out;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (outbox_.empty()) return;
+            out = outbox_.front();
+        }
+        if (!queue_->send(out.reply)) {
+            const int err = errno;
+            // No room (EAGAIN): keep it, unless nobody is left to read it or it waited 60 s.
+            const bool gone = process_start_time(out.reply.to_pid) != out.reply.to_start;
+            const bool stale = std::chrono::steady_clock::now() - out.queued > std::chrono::seconds(60);
+            if (err == EAGAIN && !gone && !stale) return;
+            ++dropped_;
+            if (err != EAGAIN)
+                warn("tessera: warning: could not reply to tessera ctl (PID " +
+                     std::to_string(out.reply.to_pid) + "): " + std::strerror(err) + "\n");
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        outbox_.pop_front();
+    }
+}
+
+void ControlServer::warn(const std::string& line) {
+    ++warnings_;
+    if (warnings_ <= 10) std::cerr << line;
+    if (warnings_ == 10)
+        std::cerr << "tessera: further control-message warnings are only counted (a flood?)\n";
 }
 
 void ControlServer::loop() {
+    // Named so its CPU time can be told apart (/proc/PID/task/*/comm; the flood test reads it).
+    pthread_setname_np(pthread_self(), "tessera-ctl");
     while (!done_.load()) {
-        std::optional<ControlMessage> m = queue_->receive(pid_);
-        if (!m) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-            continue;
+        flush_replies();
+        size_t waiting;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            waiting = outbox_.size();
         }
-        handle(*m);
+        int handled = 0;
+        // Backpressure: while replies wait for room, requests wait in their queue (senders then
+        // see it full) instead of piling up here.
+        if (waiting < kMaxOutbox) {
+            while (handled < kBurst) {
+                std::optional<ControlMessage> m = queue_->receive(pid_);
+                if (!m) break;
+                handle(*m);
+                ++handled;
+            }
+        }
+        if (handled == kBurst) continue;
+        // Idle, or replies waiting for room: poll again soon (1 ms), else in 50 ms.
+        std::unique_lock<std::mutex> lock(wake_mutex_);
+        wake_.wait_for(lock, std::chrono::milliseconds(waiting > 0 ? 1 : 50),
+                       [this] { return done_.load(); });
     }
 }
 
 void ControlServer::handle(const ControlMessage& m) {
     if (m.command.empty()) {
-        std::cerr << ("tessera: warning: ignored a " + m.argument + "\n");
+        warn("tessera: warning: ignored a " + m.argument + "\n");
         return;
     }
     if (m.reply) {
-        std::cerr << "tessera: warning: ignored a stray control reply\n";
+        warn("tessera: warning: ignored a stray control reply\n");
         return;
     }
     if (m.to_start != start_) {
-        std::cerr << fmt::format("tessera: ignored a control message for an earlier process "
-                                 "with PID {} (start time {}, this one {})\n",
-                                 pid_, m.to_start, start_);
+        warn(fmt::format("tessera: ignored a control message for an earlier process "
+                         "with PID {} (start time {}, this one {})\n",
+                         pid_, m.to_start, start_));
         return;
     }
     TaskType type;
@@ -123,8 +194,7 @@ void ControlServer::handle(const ControlMessage& m) {
     } else if (m.command == "stop") {
         type = TaskType::kWriteExit;
     } else {
-        std::cerr << ("tessera: warning: ignored unknown control command \"" + m.command +
-                      "\"\n");
+        warn("tessera: warning: ignored unknown control command \"" + m.command + "\"\n");
         send_reply(m, false, "unknown command \"" + m.command + "\"");
         return;
     }

@@ -5,7 +5,9 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -36,8 +38,19 @@ public:
     /// Merge thread: answers the request behind `token` (0: none, e.g. a key or a signal).
     void reply(uint64_t token, bool ok, const std::string& text);
 
+    /// A flood of requests is served at most this many per loop turn, and no request is taken
+    /// while this many replies wait for room on the reply queue (the rest wait in the queue).
+    static constexpr int kBurst = 64;
+    static constexpr size_t kMaxOutbox = 256;
+
 private:
+    /// Queues the reply for the control thread (any thread; never blocks, never drops).
     void send_reply(const ControlMessage& req, bool ok, const std::string& text);
+    /// Control thread: sends queued replies in order until the reply queue is full. A reply is
+    /// dropped only when its addressee has exited, or after 60 s without room.
+    void flush_replies();
+    /// A warning about a control message; after 10, only counted (a flood must not flood stderr).
+    void warn(const std::string& line);
     void loop();
     void handle(const ControlMessage& m);
 
@@ -48,8 +61,16 @@ private:
     std::unique_ptr<ControlQueue> queue_;
     std::mutex mutex_;
     std::map<uint64_t, ControlMessage> pending_;
+    struct Outgoing {
+        ControlMessage reply;
+        std::chrono::steady_clock::time_point queued;
+    };
+    std::deque<Outgoing> outbox_;  ///< guarded by mutex_
+    uint64_t warnings_ = 0, dropped_ = 0;  ///< control thread (and the destructor after it)
     uint64_t next_token_ = 0;
     std::atomic<bool> done_{false};
+    std::mutex wake_mutex_;             ///< with wake_: the idle wait that the destructor ends
+    std::condition_variable wake_;
     std::thread thread_;
 };
 

@@ -80,6 +80,11 @@ SignalWatcher::SignalWatcher(ImageSampler& sampler) : sampler_(sampler) {
 
 SignalWatcher::~SignalWatcher() {
     done_.store(true);
+    if (g_signal_pipe[1] >= 0) {  // wake the poll now instead of at its 100 ms timeout
+        const char b = 0;
+        const ssize_t n = write(g_signal_pipe[1], &b, 1);  // a full pipe is awake already
+        (void)n;
+    }
     thread_.join();
 }
 
