@@ -96,6 +96,22 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
     if (spec.width <= 0 || spec.height <= 0 || nc <= 0)
         throw std::runtime_error("image '" + path + "' is empty");
     const std::vector<float>& px = spec.pixels;
+    if (px.size() != size_t(spec.width) * size_t(spec.height) * size_t(nc))
+        throw std::runtime_error("cannot read image '" + path + "': pixel data does not match " +
+                                 std::to_string(spec.width) + "x" + std::to_string(spec.height));
+    // A NaN or infinite texel has no spectrum (the RGB-to-spectrum lookup would turn it into an
+    // out-of-range integer); refuse the file, naming the first one (of the channels used).
+    const size_t used = nc >= 3 ? 3 : 1;
+    for (size_t i = 0; i < px.size(); ++i) {
+        if (i % size_t(nc) < used && !std::isfinite(px[i])) {
+            const size_t texel = i / size_t(nc);
+            throw std::runtime_error(
+                "image '" + path + "': texel (" + std::to_string(texel % size_t(spec.width)) +
+                ", " + std::to_string(texel / size_t(spec.width)) + ") channel " +
+                std::to_string(i % size_t(nc)) + " is " + (std::isnan(px[i]) ? "NaN" : "infinite") +
+                "; a texture needs finite values");
+        }
+    }
     // Integer formats hold encoded code values (OIIO normalises them to [0, 1]); float formats
     // are scene-linear already.
     const bool decode = !spec.float_format;

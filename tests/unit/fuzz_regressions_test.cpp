@@ -13,6 +13,7 @@
 #include "../fuzz/fuzz_harnesses.h"
 #include "app/checkpoint_io.h"
 #include "film/partial_file.h"
+#include "materials/textures.h"
 
 namespace tessera::fuzz {
 namespace {
@@ -121,6 +122,23 @@ TEST(FuzzFindings, CheckpointWithMalformedNumbersIsAFlagErrorNamingThem) {
                   .find(": malformed option tile-size=big"),
               std::string::npos);
     EXPECT_EQ(checkpoint_error("tessera-checkpoint 1\nopt.tile-size=16\nwindows=1,2\n"), "");
+}
+
+TEST(FuzzFindings, ImageWithANanTexelIsRefusedNamingIt) {
+    // Regression input: a PFM holding NaN (first byte: the harness's extension choice).
+    const std::string b = read_bytes(kFuzzDir / "regressions/image/pfm-with-nan").substr(1);
+    const fs::path p = fs::temp_directory_path() / ("fuzz_nan_" + std::to_string(getpid()) + ".pfm");
+    std::ofstream(p, std::ios::binary) << b;
+    try {
+        read_rgb_image(p.string(), *ColorEncoding::parse("linear"));
+        ADD_FAILURE() << "read_rgb_image accepted a NaN texel";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(" is NaN; a texture needs finite values"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("texel ("), std::string::npos) << e.what();
+    }
+    fs::remove(p);
 }
 
 TEST(FuzzHarness, FailureAbortsNamingTheInput) {
