@@ -33,7 +33,8 @@ int fuzz_control(const uint8_t* data, size_t size);
 int fuzz_tev(const uint8_t* data, size_t size);
 /// Image bytes (first byte picks the file extension) through read_rgb_image and an
 /// ImageSpectrumTexture built from the result and evaluated. Images declaring more than 2^22
-/// values (width × height × channels) are skipped: their cost is the resource checks' matter.
+/// values (width × height × channels) are skipped: their cost is the resource checks' matter;
+/// so are OpenEXR files (OpenEXR's own header reader has slow paths; see fuzz_image.cpp).
 int fuzz_image(const uint8_t* data, size_t size);
 
 /// Checkpoint files through read_checkpoint and apply_option of every option they carry (what
