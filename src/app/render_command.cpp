@@ -229,6 +229,8 @@ int render(const RenderCommandOptions& cmdline) {
     so.threads = threads;
     so.tile_size = o.tile_size;
     so.tile_multiplier = o.tile_multiplier;
+    so.queues = o.render_queues == "per-thread" ? SamplerOptions::Queues::kPerThread
+                                                : SamplerOptions::Queues::kShared;
     so.sample_begin = sample_begin;
     so.sample_end = unlimited ? sample_begin + 1 : sample_end;
     so.unlimited = unlimited;

@@ -22,6 +22,7 @@ struct RenderCommandOptions {
     std::string sampler = "tiled";
     int tile_size = 32;
     double tile_multiplier = 1.5;
+    std::string render_queues = "shared";  ///< --render-queues shared | per-thread (same picture)
     std::string filter;
     std::optional<float> filter_radius;
     std::string crop, pixel, sample_range, debug_sample;

@@ -54,6 +54,7 @@ std::map<std::string, std::string> option_map(const RenderCommandOptions& o) {
     m["sampler"] = o.sampler;
     m["tile-size"] = std::to_string(o.tile_size);
     m["tile-multiplier"] = fmt::format("{:.17g}", o.tile_multiplier);
+    m["render-queues"] = o.render_queues;
     m["filter"] = o.filter;
     m["filter-radius"] = o.filter_radius ? fmt::format("{:.9g}", *o.filter_radius) : "";
     m["crop"] = o.crop;
@@ -88,6 +89,7 @@ void apply_option(RenderCommandOptions& o, const std::string& k, const std::stri
     else if (k == "sampler") o.sampler = v;
     else if (k == "tile-size") o.tile_size = std::stoi(v);
     else if (k == "tile-multiplier") o.tile_multiplier = std::stod(v);
+    else if (k == "render-queues") o.render_queues = v;
     else if (k == "filter") o.filter = v;
     else if (k == "filter-radius")
         o.filter_radius = v.empty() ? std::nullopt : std::optional<float>(std::stof(v));
@@ -146,6 +148,10 @@ void add_render_flags(CLI::App* render, RenderCommandOptions& r) {
     render->add_option("--tile-multiplier", r.tile_multiplier,
                        "Tiles = ceil(threads x multiplier) (default 1.5)")
         ->check(CLI::PositiveNumber);
+    render->add_option("--render-queues", r.render_queues,
+                       "Render task queues: shared (default; one locked queue) | per-thread "
+                       "(a queue per thread, idle threads steal); the image is the same")
+        ->check(CLI::IsMember({"shared", "per-thread"}));
     render->add_option("--filter", r.filter, "box | tent | gaussian | mitchell (default: the scene's)")
         ->check(CLI::IsMember({"box", "tent", "triangle", "gaussian", "mitchell"}));
     render->add_option("--filter-radius", r.filter_radius, "Filter radius in pixels")

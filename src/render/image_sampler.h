@@ -28,6 +28,11 @@ struct SamplerOptions {
     int tile_size = 32;
     /// Tile buffers = ceil(threads × tile_multiplier) (tiled; > 0).
     double tile_multiplier = 1.5;
+    /// How the tiled sampler hands render tasks to its threads (the picture is the same):
+    /// kShared — one locked queue all threads pop (thesis 2.4.2); kPerThread — tile t's tasks go
+    /// to thread t % threads' own queue, idle threads steal (thesis 5.2; PerThreadQueue).
+    enum class Queues { kShared, kPerThread };
+    Queues queues = Queues::kShared;
     /// Sample indices [sample_begin, sample_end) are rendered for every pixel; the film of
     /// [0, A) merged with the film of [A, B) equals the film of [0, B) bit for bit.
     uint64_t sample_begin = 0;

@@ -104,7 +104,9 @@ std::string to_json(const SamplerStats& st,
         o << "  \"first_dropped\": null,\n";
     }
     o << "  \"tile_bytes\": " << st.tile_bytes << ",\n"
-      << "  \"stopped_early\": " << (st.stopped_early ? "true" : "false");
+      << "  \"stopped_early\": " << (st.stopped_early ? "true" : "false") << ",\n"
+      << "  \"render_queues\": " << json_quote(st.render_queues) << ",\n"
+      << "  \"steals\": " << st.steals;
     for (const auto& [key, value] : extra) o << ",\n  " << json_quote(key) << ": " << value;
     o << "\n}\n";
     return o.str();

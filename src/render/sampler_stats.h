@@ -52,6 +52,8 @@ struct SamplerStats {
     DroppedSample first_dropped;  ///< smallest dropped (s, y, x); valid if has_first_dropped
     uint64_t tile_bytes = 0;      ///< bytes of all tile (or per-thread image) buffers
     bool stopped_early = false;   ///< a stop (kWriteExit / kPoison) request ended the run
+    std::string render_queues;    ///< "shared" or "per-thread" (tiled; empty for stochastic)
+    uint64_t steals = 0;          ///< render tasks taken from another thread's queue
 };
 
 /// Peak resident set size of this process in bytes (getrusage RUSAGE_SELF); 0 if unavailable.

@@ -14,6 +14,7 @@
 
 #include "render/batch_schedule.h"
 #include "render/image_sampler.h"
+#include "render/per_thread_queue.h"
 #include "render/render_queue.h"
 #include "render/sampler_detail.h"
 
@@ -31,6 +32,38 @@ struct Tile {
     DropTracker drops;
 };
 
+/// The render queue(s) of one run: the shared RenderQueue or per-thread queues with stealing.
+/// Render task for tile t goes to thread t % threads (per-thread); the picture never depends on
+/// which thread renders a task, since merges add exact fixed-point sums in any order.
+class RenderQueues {
+  public:
+    RenderQueues(SamplerOptions::Queues kind, int threads) {
+        if (kind == SamplerOptions::Queues::kPerThread) per_thread_.emplace(threads);
+    }
+    void push(Task t) {
+        if (per_thread_) {
+            const int owner = t.tile < 0 ? 0 : t.tile;
+            per_thread_->push(std::move(t), owner);
+        } else {
+            shared_.push(std::move(t));
+        }
+    }
+    /// Stop at once (poison in front of everything queued).
+    void stop_now() {
+        if (per_thread_) {
+            per_thread_->prepend(Task{}, 0);
+        } else {
+            shared_.prepend(Task{});
+        }
+    }
+    Task pop(int worker) { return per_thread_ ? per_thread_->pop(worker) : shared_.pop(); }
+    uint64_t steals() const { return per_thread_ ? per_thread_->steals() : 0; }
+
+  private:
+    RenderQueue shared_;
+    std::optional<PerThreadQueue> per_thread_;
+};
+
 struct FirstError {
     std::mutex mutex;
     std::exception_ptr error;
@@ -40,12 +73,12 @@ struct FirstError {
     }
 };
 
-void render_thread(const SampleSource& source, const Splatter& splatter, RenderQueue& render_q,
-                   MergeQueue& merge_q, std::vector<Tile>& tiles, int channels,
+void render_thread(const SampleSource& source, const Splatter& splatter, RenderQueues& render_q,
+                   int worker, MergeQueue& merge_q, std::vector<Tile>& tiles, int channels,
                    uint64_t sample_begin, FirstError& first_error) {
     const int border = splatter.border();
     for (;;) {
-        Task task = render_q.pop();
+        Task task = render_q.pop(worker);
         if (task.type == TaskType::kPoison) return;
         Tile& tile = tiles[size_t(task.tile)];
         try {
@@ -100,7 +133,9 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     for (const Tile& t : tiles) stats.tile_bytes += t.buf.bytes();
 
     BatchSchedule schedule(int(windows.size()), total_per_window, opt.unlimited, window_samples_);
-    RenderQueue render_q;
+    RenderQueues render_q(opt.queues, opt.threads);
+    stats.render_queues =
+        opt.queues == SamplerOptions::Queues::kPerThread ? "per-thread" : "shared";
     detail::StopState stop;
     DropTracker drops;
     FirstError first_error;
@@ -196,7 +231,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     try {
         for (int i = 0; i < opt.threads; ++i) {
             threads.emplace_back(render_thread, std::cref(source), std::cref(splatter),
-                                 std::ref(render_q), std::ref(merge_queue_), std::ref(tiles),
+                                 std::ref(render_q), i, std::ref(merge_queue_), std::ref(tiles),
                                  channels, opt.sample_begin, std::ref(first_error));
         }
         while (in_flight > 0) {
@@ -214,7 +249,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     } catch (...) {
         // A hook threw: stop the render threads before the tiles go out of scope.
         schedule.stop();
-        render_q.prepend(Task{});
+        render_q.stop_now();
         poisoned = true;
         for (std::thread& th : threads) th.join();
         throw;
@@ -228,6 +263,7 @@ SamplerStats ImageSampler::run_tiled(const SampleSource& source, const Splatter&
     stats.epochs = schedule.epochs();
     stats.largest_batch = schedule.largest_batch();
     stats.growth_signals = schedule.growth_signals();
+    stats.steals = render_q.steals();
     detail::finish_stats(stats, drops, stop, busy);
     return stats;
 }

@@ -1,7 +1,7 @@
 // The determinism claim on real scenes: the film is bitwise identical across thread counts, tile
-// sizes, tile multipliers, both samplers and repeated runs; crops and single pixels reproduce the
-// full render's pixels; sample ranges merge exactly; constant scenes read back exactly constant;
-// alpha cut-outs decide alike whatever the threads and tiles.
+// sizes, tile multipliers, both samplers, both render-queue kinds and repeated runs; crops and
+// single pixels reproduce the full render's pixels; sample ranges merge exactly; constant scenes
+// read back exactly constant; alpha cut-outs decide alike whatever the threads and tiles.
 #include <gtest/gtest.h>
 
 #include "film/exr_io.h"
@@ -52,6 +52,30 @@ TEST(Determinism, MatrixGaussianFilterOneHash) {
             << c.threads << " threads, tile " << c.tile << ", multiplier " << c.mult << ", "
             << c.sampler;
         EXPECT_EQ(film_hash_hex(*r.film), ref_hash);
+    }
+}
+
+// --render-queues per-thread (thesis 5.2) hands tasks out differently, never the picture:
+// threads {1,2,3,8} × tile {4,8,32}, multipliers {1,1.5,3} spread over them, one hash with the
+// shared queue's.
+TEST(Determinism, PerThreadQueuesMatrixGivesTheSharedHash) {
+    RenderCommandOptions shared = cornell(2, 8, 1.5, "tiled");
+    shared.render_queues = "shared";
+    const RenderRun ref = render(shared);
+    ASSERT_EQ(ref.stats.render_queues, "shared");
+    const std::string ref_hash = film_hash_hex(*ref.film);
+    const double mults[] = {1.0, 1.5, 3.0};
+    int k = 0;
+    for (int threads : {1, 2, 3, 8}) {
+        for (int tile : {4, 8, 32}) {
+            RenderCommandOptions o = cornell(threads, tile, mults[k++ % 3], "tiled");
+            o.render_queues = "per-thread";
+            const RenderRun r = render(o);
+            EXPECT_EQ(r.stats.render_queues, "per-thread");
+            EXPECT_EQ(film_hash_hex(*r.film), ref_hash)
+                << threads << " threads, tile " << tile << ", multiplier " << o.tile_multiplier;
+            EXPECT_EQ(r.film->accum().data(), ref.film->accum().data());
+        }
     }
 }
 

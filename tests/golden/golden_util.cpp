@@ -22,6 +22,8 @@ RenderRun render(const RenderCommandOptions& o) {
     so.threads = j.threads;
     so.tile_size = o.tile_size;
     so.tile_multiplier = o.tile_multiplier;
+    so.queues = o.render_queues == "per-thread" ? SamplerOptions::Queues::kPerThread
+                                                : SamplerOptions::Queues::kShared;
     so.sample_begin = j.sample_begin;
     so.sample_end = j.sample_end;
     ImageSampler sampler;

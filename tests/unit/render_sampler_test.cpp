@@ -472,6 +472,83 @@ TEST(ImageSampler, BadOptionsAreRejected) {
     EXPECT_TRUE(same_sums(film, su.film()));  // nothing rendered
 }
 
+SamplerOptions per_thread(SamplerOptions o) {
+    o.queues = SamplerOptions::Queues::kPerThread;
+    return o;
+}
+
+TEST(ImageSampler, PerThreadQueuesGiveTheSharedFilmAcrossThreadsTileSizesAndMultipliers) {
+    TestScene su;
+    HashSource src;
+    const Film ref = reference(su, src, 0, 6);
+    Film shared = su.film();
+    SamplerOptions so = tiled(3, 8, 1.5, 0, 6);
+    so.queues = SamplerOptions::Queues::kShared;
+    EXPECT_EQ(ImageSampler().run(src, su.splatter, shared, so).render_queues, "shared");
+    ASSERT_TRUE(same_sums(shared, ref));
+    for (int threads : {1, 2, 3, 8}) {
+        for (int tile : {4, 8, 32}) {
+            for (double mult : {1.0, 1.5, 3.0}) {
+                Film film = su.film();
+                ImageSampler sampler;
+                const SamplerStats st = sampler.run(src, su.splatter, film,
+                                                    per_thread(tiled(threads, tile, mult, 0, 6)));
+                EXPECT_TRUE(same_sums(film, shared))
+                    << "per-thread, threads " << threads << " tile " << tile << " mult " << mult;
+                EXPECT_EQ(st.samples, kSampledPixels * 6);
+                EXPECT_EQ(st.render_queues, "per-thread");
+                if (threads == 1) EXPECT_EQ(st.steals, 0u);  // one queue: nothing to steal
+            }
+        }
+    }
+    EXPECT_NE(ref.pixel_weight(10, 10), 0.0);
+}
+
+TEST(ImageSampler, PerThreadQueuesStopWithWholeBatchesAndShutDownOnErrors) {
+    TestScene su;
+    {
+        HashSource src;
+        src.counts = std::make_unique<std::atomic<uint64_t>[]>(kPadded);
+        Film film = su.film();
+        ImageSampler sampler;
+        int merged = 0;
+        SamplerHooks hooks;
+        hooks.on_merged = [&](const Film&, const IntRect&) {
+            if (++merged == 3) sampler.request(TaskType::kWriteExit);
+        };
+        const SamplerStats st = sampler.run(src, su.splatter, film,
+                                            per_thread(tiled(3, 8, 1.5, 0, 1000)), hooks);
+        EXPECT_TRUE(st.stopped_early);
+        EXPECT_LT(st.samples, kSampledPixels * 1000);
+        check_whole_batches(su, src, st, film, 8);
+    }
+    {
+        HashSource src;
+        src.throw_at = std::make_unique<std::tuple<int, int, uint64_t>>(12, 9, 2);
+        Film film = su.film();
+        ImageSampler sampler;
+        EXPECT_THROW(sampler.run(src, su.splatter, film, per_thread(tiled(3, 8, 1.5, 0, 4))),
+                     std::runtime_error);
+        EXPECT_FALSE(sampler.running());
+    }
+    for (auto queues : {SamplerOptions::Queues::kShared, SamplerOptions::Queues::kPerThread}) {
+        // A hook that throws stops the render threads at once (poison in front of the queue).
+        HashSource src;
+        Film film = su.film();
+        ImageSampler sampler;
+        SamplerHooks hooks;
+        int merged = 0;
+        hooks.on_merged = [&](const Film&, const IntRect&) {
+            if (++merged == 2) throw std::runtime_error("hook failed");
+        };
+        SamplerOptions o = tiled(4, 4, 3.0, 0, 50);
+        o.queues = queues;
+        EXPECT_THROW(sampler.run(src, su.splatter, film, o, hooks), std::runtime_error);
+        EXPECT_FALSE(sampler.running());
+        EXPECT_EQ(merged, 2);
+    }
+}
+
 TEST(SamplerStats, JsonHasTheBenchmarkFields) {
     SamplerStats st;
     st.sampler = "tiled";
@@ -484,6 +561,8 @@ TEST(SamplerStats, JsonHasTheBenchmarkFields) {
     EXPECT_NE(j.find("\"sampler\": \"tiled\""), std::string::npos);
     EXPECT_NE(j.find("\"samples\": 1234,"), std::string::npos);
     EXPECT_NE(j.find("\"largest_batch\": 16,"), std::string::npos);
+    EXPECT_NE(j.find("\"render_queues\": \"\","), std::string::npos);
+    EXPECT_NE(j.find("\"steals\": 0"), std::string::npos);
     EXPECT_NE(j.find("\"first_dropped\": {\"x\": 3, \"y\": 4, \"s\": 5}"), std::string::npos);
     EXPECT_NE(j.find("\"scene\": \"a \\\"b\\\"\""), std::string::npos);
     EXPECT_EQ(j.front(), '{');
