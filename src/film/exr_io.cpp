@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "film/image_file.h"
 #include "oiio/oiio_module.h"
 
 namespace tessera {
@@ -185,7 +186,7 @@ int ImageData::channel_index(const std::string& name) const {
 ImageData read_image(const std::string& path) {
     oiio::OiioImage im;
     std::string err;
-    if (!oiio::read(path, &im, &err))
+    if (!read_image_file(path, &im, &err))
         throw std::runtime_error("cannot read image '" + path + "': " + err);
     ImageData d;
     d.width = im.width;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "film/image_file.h"
 #include "oiio/oiio_module.h"
 #include "spectral/rgb_spectrum.h"
 
@@ -90,7 +91,7 @@ float ColorEncoding::to_linear(float v) const {
 RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) {
     oiio::OiioImage spec;
     std::string err;
-    if (!oiio::read(path, &spec, &err))
+    if (!read_image_file(path, &spec, &err))
         throw std::runtime_error("cannot read image '" + path + "': " + err);
     const int nc = int(spec.channels.size());
     if (spec.width <= 0 || spec.height <= 0 || nc <= 0)

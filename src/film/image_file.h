@@ -1,0 +1,23 @@
+// Reading image files: PFM, TGA and PNG natively (by hand and with stb_image), every other format
+// through the lazily loaded OpenImageIO module, so that a scene whose textures and environment
+// maps are in those formats (the whole Bitterli collection) never maps OpenImageIO.
+#pragma once
+
+#include <string>
+
+#include "oiio/oiio_module.h"
+
+namespace tessera {
+
+/// Reads the first subimage of path into *out as OpenImageIO would report it (channel names Y,
+/// YA, RGB, RGBA; rows top to bottom; integer code values scaled to [0, 1] as float;
+/// float_format for PFM), without OpenImageIO for .pfm, .tga and .png; else through the module.
+/// Returns false with *error set when the file cannot be read.
+bool read_image_file(const std::string& path, oiio::OiioImage* out, std::string* error);
+
+/// The native readers alone: true when path's extension is one of theirs (whether or not the
+/// read succeeded: *ok says that, *error why not). For tests that compare them with the module.
+bool read_image_file_natively(const std::string& path, oiio::OiioImage* out, std::string* error,
+                              bool* ok);
+
+}  // namespace tessera
