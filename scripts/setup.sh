@@ -35,7 +35,7 @@ packages=(
     cmake g++ make pkg-config
     libembree-dev libopenexr-dev libpng-dev libopenimageio-dev openimageio-tools
     libcli11-dev libgtest-dev libgmock-dev libfmt-dev
-    libtinyobjloader-dev libbenchmark-dev libxxhash-dev
+    libtinyobjloader-dev libbenchmark-dev libxxhash-dev libstb-dev
     povray povray-includes python3
     slurm-wlm munge
 )
