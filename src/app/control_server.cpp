@@ -3,8 +3,10 @@
 #include "app/control_server.h"
 
 #include <pthread.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
@@ -44,7 +46,7 @@ ControlServer::ControlServer(ImageSampler& sampler, std::function<std::string()>
                       "; `tessera ctl` cannot reach this render\n");
         return;
     }
-    const int purged = queue_->purge_stale(pid_, start_);
+    const int purged = queue_->purge_stale(pid_, start_) + queue_->sweep_dead();
     if (purged > 0)
         std::cerr << fmt::format("tessera: purged {} stale control message(s)\n", purged);
     thread_ = std::thread([this] { loop(); });
@@ -119,7 +121,15 @@ void ControlServer::flush_replies() {
             // No room (EAGAIN): keep it, unless nobody is left to read it or it waited 60 s.
             const bool gone = process_start_time(out.reply.to_pid) != out.reply.to_start;
             const bool stale = std::chrono::steady_clock::now() - out.queued > std::chrono::seconds(60);
-            if (err == EAGAIN && !gone && !stale) return;
+            if (err == EAGAIN && !gone && !stale) {
+                // The reply queue is full: of replies to exited processes, perhaps (once a s).
+                const auto now = std::chrono::steady_clock::now();
+                if (now - last_sweep_ > std::chrono::seconds(1)) {
+                    last_sweep_ = now;
+                    queue_->sweep_dead();
+                }
+                return;
+            }
             ++dropped_;
             if (err != EAGAIN)
                 warn("tessera: warning: could not reply to tessera ctl (PID " +
@@ -140,7 +150,31 @@ void ControlServer::warn(const std::string& line) {
 void ControlServer::loop() {
     // Named so its CPU time can be told apart (/proc/PID/task/*/comm; the flood test reads it).
     pthread_setname_np(pthread_self(), "tessera-ctl");
+    // CPU budget: this thread uses at most kCpuShare of one core on average (bursts up to
+    // kCpuBurst seconds), so a flood of requests (10^5 in a few seconds) is served at the rate
+    // the budget allows and costs the render threads ~1 % of a core; the surplus waits in the
+    // request queue, whose senders see it full.
+    auto thread_cpu = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+    };
+    double credit = kCpuBurst, last_cpu = thread_cpu();
+    auto last_wall = std::chrono::steady_clock::now();
     while (!done_.load()) {
+        const double cpu = thread_cpu();
+        const auto wall = std::chrono::steady_clock::now();
+        credit = std::min(kCpuBurst,
+                          credit + kCpuShare * std::chrono::duration<double>(wall - last_wall).count() -
+                              (cpu - last_cpu));
+        last_cpu = cpu;
+        last_wall = wall;
+        if (credit < 0) {
+            std::unique_lock<std::mutex> lock(wake_mutex_);
+            wake_.wait_for(lock, std::chrono::duration<double>(std::min(0.1, -credit / kCpuShare)),
+                           [this] { return done_.load(); });
+            continue;
+        }
         flush_replies();
         size_t waiting;
         {

@@ -42,6 +42,9 @@ public:
     /// while this many replies wait for room on the reply queue (the rest wait in the queue).
     static constexpr int kBurst = 64;
     static constexpr size_t kMaxOutbox = 256;
+    /// The control thread's CPU budget: this share of one core on average, bursts of kCpuBurst s.
+    static constexpr double kCpuShare = 0.01;
+    static constexpr double kCpuBurst = 0.02;
 
 private:
     /// Queues the reply for the control thread (any thread; never blocks, never drops).
@@ -67,6 +70,7 @@ private:
     };
     std::deque<Outgoing> outbox_;  ///< guarded by mutex_
     uint64_t warnings_ = 0, dropped_ = 0;  ///< control thread (and the destructor after it)
+    std::chrono::steady_clock::time_point last_sweep_{};  ///< control thread: last sweep_dead()
     uint64_t next_token_ = 0;
     std::atomic<bool> done_{false};
     std::mutex wake_mutex_;             ///< with wake_: the idle wait that the destructor ends

@@ -4,7 +4,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -107,12 +109,24 @@ int send_command(const CtlOptions& o) {
             (uint64_t(self) << 40);
     m.command = command;
     m.argument = o.args.size() > 2 ? o.args[2] : "";
-    if (!queue->send(m)) {
-        std::cerr << "tessera ctl: error: could not queue the message (queue full?)\n";
-        return 2;
-    }
     const auto deadline =
         std::chrono::steady_clock::now() + std::chrono::duration<double>(o.timeout);
+    // A full request queue (a flood of requests) empties as the render reads it: retry until
+    // the deadline rather than give up at once.
+    bool swept = false;
+    while (!queue->send(m)) {
+        if (errno == EAGAIN && !swept) {
+            queue->sweep_dead();  // a full queue may hold messages for exited processes
+            swept = true;
+            continue;
+        }
+        if (errno != EAGAIN || std::chrono::steady_clock::now() >= deadline) {
+            std::cerr << "tessera ctl: error: could not queue the message: "
+                      << std::strerror(errno) << "\n";
+            return 2;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     while (std::chrono::steady_clock::now() < deadline) {
         while (auto r = queue->receive(self)) {
             if (!r->reply || r->seq != m.seq || r->to_start != self_start) continue;

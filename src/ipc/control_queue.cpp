@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <charconv>
 #include <limits>
+#include <map>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -93,26 +94,43 @@ int ControlQueue::key_for(uid_t uid) {
     return int(0x54000000u | ((uint32_t(uid) * 2654435761u) >> 8 & 0xffffffu));
 }
 
-ControlQueue::ControlQueue() {
-    const uid_t uid = getuid();
-    const key_t key = key_t(key_for(uid));
-    id_ = msgget(key, IPC_CREAT | 0600);
-    if (id_ < 0) {
+int ControlQueue::reply_key_for(uid_t uid) {
+    return int(0x55000000u | (uint32_t(key_for(uid)) & 0xffffffu));  // 'U': the reply queue
+}
+
+namespace {
+
+/// Opens (creating) the queue under `key` and checks it is this user's alone.
+int open_private_queue(key_t key, uid_t uid) {
+    const int id = msgget(key, IPC_CREAT | 0600);
+    if (id < 0) {
         throw std::runtime_error("cannot open the control message queue (key " +
                                  std::to_string(key) + "): " + std::strerror(errno));
     }
     msqid_ds ds{};
-    if (msgctl(id_, IPC_STAT, &ds) != 0) {
+    if (msgctl(id, IPC_STAT, &ds) != 0) {
         throw std::runtime_error(std::string("cannot inspect the control message queue: ") +
                                  std::strerror(errno));
     }
     if (ds.msg_perm.uid != uid || ds.msg_perm.cuid != uid || (ds.msg_perm.mode & 0077) != 0) {
-        const int bad = id_;
-        id_ = -1;
-        throw std::runtime_error("the control message queue " + std::to_string(bad) +
+        throw std::runtime_error("the control message queue " + std::to_string(id) +
                                  " (key " + std::to_string(key) +
                                  ") is not private to this user (owner or mode 0600 wrong); "
                                  "refusing to use it");
+    }
+    return id;
+}
+
+}  // namespace
+
+ControlQueue::ControlQueue() {
+    const uid_t uid = getuid();
+    id_ = open_private_queue(key_t(key_for(uid)), uid);
+    try {
+        reply_id_ = open_private_queue(key_t(reply_key_for(uid)), uid);
+    } catch (...) {
+        id_ = -1;
+        throw;
     }
 }
 
@@ -125,15 +143,17 @@ bool ControlQueue::send(const ControlMessage& m) {
     RawMessage raw{};
     raw.mtype = long(m.to_pid);
     std::memcpy(raw.body, body.data(), body.size());
-    return msgsnd(id_, &raw, body.size(), IPC_NOWAIT) == 0;
+    return msgsnd(m.reply ? reply_id_ : id_, &raw, body.size(), IPC_NOWAIT) == 0;
 }
 
 std::optional<ControlMessage> ControlQueue::receive(pid_t pid) {
     RawMessage raw{};
-    for (;;) {
-        const ssize_t n = msgrcv(id_, &raw, sizeof raw.body, long(pid), IPC_NOWAIT | MSG_NOERROR);
+    for (int q = 0;;) {
+        const int id = q == 0 ? id_ : reply_id_;
+        const ssize_t n = msgrcv(id, &raw, sizeof raw.body, long(pid), IPC_NOWAIT | MSG_NOERROR);
         if (n < 0) {
             if (errno == EINTR) continue;
+            if (++q < 2) continue;  // nothing on the request queue: try the reply queue
             return std::nullopt;
         }
         const std::string body(raw.body, size_t(n));
@@ -143,6 +163,38 @@ std::optional<ControlMessage> ControlQueue::receive(pid_t pid) {
         bad.argument = "malformed control message of " + std::to_string(n) + " bytes";
         return bad;
     }
+}
+
+int ControlQueue::sweep_dead() {
+#ifndef MSG_COPY
+#define MSG_COPY 040000  // Linux: msgrcv copies the message at index msgtyp, leaving it queued
+#endif
+    int dropped = 0;
+    for (const int id : {id_, reply_id_}) {
+        msqid_ds ds{};
+        if (msgctl(id, IPC_STAT, &ds) != 0) continue;
+        // Peek at every message (MSG_COPY leaves them queued, in order): an addressee is dead
+        // when no process has its PID, or every message to it names another start time.
+        std::map<pid_t, bool> dead;  // addressee -> every message to it is for a dead process
+        RawMessage raw{};
+        for (msglen_t i = 0; i < ds.msg_qnum; ++i) {
+            const ssize_t n =
+                msgrcv(id, &raw, sizeof raw.body, long(i), IPC_NOWAIT | MSG_COPY | MSG_NOERROR);
+            if (n < 0) break;  // no MSG_COPY in this kernel, or the queue shrank meanwhile
+            const pid_t to = pid_t(raw.mtype);
+            const auto m = decode_control_message(std::string(raw.body, size_t(n)), to);
+            const uint64_t start = process_start_time(to);
+            const bool gone = start == 0 || (m && m->to_start != start);
+            auto [it, fresh] = dead.emplace(to, gone);
+            if (!fresh) it->second = it->second && gone;
+        }
+        for (const auto& [to, gone] : dead) {
+            if (!gone) continue;
+            while (msgrcv(id, &raw, sizeof raw.body, long(to), IPC_NOWAIT | MSG_NOERROR) >= 0)
+                ++dropped;
+        }
+    }
+    return dropped;
 }
 
 int ControlQueue::purge_stale(pid_t pid, uint64_t start) {

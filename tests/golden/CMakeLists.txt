@@ -52,10 +52,15 @@ add_test(NAME cli.control
 # 300 s: it passes in ~40 s alone, but on 2 loaded cores a passing run took over 120 s.
 set_tests_properties(cli.control PROPERTIES LABELS golden TIMEOUT 300)
 
+# The flood tool of the hardening test: 10^5 `tessera ctl status` requests at a running render.
+add_executable(tessera_ctl_flood ctl_flood.cpp)
+target_link_libraries(tessera_ctl_flood PRIVATE tessera_lib)
+
 # Hardening: resource refusals (memory, counts, out-of-domain parameters) before any sample,
 # output paths checked before rendering, a failed final write saved elsewhere, kill -9 during
 # the final write, the tessera ctl flood.
 add_test(NAME cli.hardening
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_test.sh $<TARGET_FILE:tessera>
-                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hardening)
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hardening
+                 $<TARGET_FILE:tessera_ctl_flood>)
 set_tests_properties(cli.hardening PROPERTIES LABELS "golden;cli" TIMEOUT 300)

@@ -2,10 +2,11 @@
 # End-to-end hardening checks through the `tessera` executable: resource refusals (memory,
 # thread/tile/spp counts, out-of-domain parameters) with exit 2, located messages and no sample
 # drawn; output paths refused before rendering; a failed final write saved elsewhere (exit 3);
-# kill -9 during the final write never leaving a truncated image under the final name.
-# Usage: hardening_test.sh TESSERA SOURCE_DIR WORK_DIR
+# kill -9 during the final write never leaving a truncated image under the final name; a flood
+# of 10^5 ctl requests costing the render little CPU and losing none of its replies.
+# Usage: hardening_test.sh TESSERA SOURCE_DIR WORK_DIR [CTL_FLOOD (tessera_ctl_flood)]
 set -u
-tessera=$1 src=$2 work=$3
+tessera=$1 src=$2 work=$3 flood=${4:-}
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 export TESSERA_RUNTIME_DIR=$work/runtime  # a private registry, not the user's real one
 scene=$src/tests/golden/scenes/constant-albedo.pbrt
@@ -175,6 +176,52 @@ done
 # At least one kill must have landed inside the write (its temp file left behind).
 echo "hardening_test: $hits of 6 kill -9 landed inside the final write"
 check kill9_hit_the_write test $hits -ge 1
+
+# ---- 3. a flood of tessera ctl requests ----
+# 10^5 status requests in 3 s (each tried once), at an unlimited render: every request
+# the queue took gets its reply, a `tessera ctl status` in the middle is answered, the control
+# thread (named tessera-ctl) uses at most 5 % of the CPU the render uses meanwhile, and a
+# `ctl stop` afterwards still gets its reply.
+ticks() { awk '{print $14 + $15}' "$1" 2>/dev/null; }  # utime + stime of a /proc stat file
+if [ -n "$flood" ] && [ -x "$flood" ]; then
+    unset TMPDIR
+    "$tessera" render "$src/references/scenes/cornell-box/cornell-box.pbrt" -o flood.exr \
+        --resolution 64x64 --spp 0 --threads 2 --quiet 2> flood.err &
+    rpid=$!
+    wait_registered $rpid
+    ctl_tid=""
+    for t in /proc/$rpid/task/*; do
+        [ "$(cat "$t/comm" 2>/dev/null)" = tessera-ctl ] && ctl_tid=${t##*/}
+    done
+    check flood_ctl_thread_named test -n "$ctl_tid"
+    c0=$(ticks /proc/$rpid/task/$ctl_tid/stat) p0=$(ticks /proc/$rpid/stat)
+    "$flood" $rpid 100000 3 > flood.out &
+    fpid=$!
+    sleep 1
+    t0=$(date +%s.%N)
+    "$tessera" ctl --timeout 10 $rpid status > status.out 2>&1
+    rc=$?
+    t1=$(date +%s.%N)
+    check flood_status_answered test $rc -eq 0
+    check flood_status_text grep -q "spp [0-9]*/unlimited" status.out
+    wait $fpid
+    check flood_every_taken_request_answered test $? -eq 0
+    c1=$(ticks /proc/$rpid/task/$ctl_tid/stat) p1=$(ticks /proc/$rpid/stat)
+    cat flood.out
+    echo "hardening_test: ctl status during the flood answered in $(echo "$t1 - $t0" | bc) s;" \
+         "control thread $((c1 - c0)) of the render's $((p1 - p0)) CPU ticks during the flood"
+    # At most 5 % of the render's CPU (+2 ticks of clock resolution).
+    check flood_control_thread_cpu test $((100 * (c1 - c0))) -le $((5 * (p1 - p0) + 200))
+    check flood_sent_100000_in_seconds grep -q "of 100000 requests taken by the queue in [0-9]\.[0-9]* s" flood.out
+    "$tessera" ctl $rpid stop > stop.out 2>&1
+    check flood_stop_answered grep -q "stopped; wrote" stop.out
+    wait $rpid
+    check flood_render_exit0 test $? -eq 0
+    check flood_no_lost_reply_warning test "$(grep -c "could not reply\|not delivered" flood.err)" -eq 0
+    check flood_image_written test -s flood.exr
+else
+    echo "hardening_test: skipped the ctl flood (no tessera_ctl_flood given)"
+fi
 
 echo "hardening_test: $passes passed, $fails failed"
 [ $fails -eq 0 ]

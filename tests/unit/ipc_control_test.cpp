@@ -237,5 +237,36 @@ TEST(IpcRegistry, ListKeepsLiveEntriesAndSweepsStaleOnes) {
     rmdir(tmpl);
 }
 
+TEST(IpcControl, RepliesHaveTheirOwnQueueAndDeadAddresseesAreSwept) {
+    ControlQueue q;
+    EXPECT_NE(q.id(), q.reply_id());
+    // Requests to a PID no process has fill the request queue (what a flood at a render that
+    // exited leaves); a reply still finds room, and sweep_dead empties the garbage.
+    const pid_t ghost = 0x7ffffff2;
+    ControlMessage m;
+    m.to_pid = ghost;
+    m.to_start = 1;
+    m.from_pid = getpid();
+    m.from_start = process_start_time(getpid());
+    m.command = "status";
+    int sent = 0;
+    while (sent < 100000 && q.send(m)) ++sent;
+    ASSERT_GT(sent, 0);
+    ASSERT_LT(sent, 100000) << "the request queue never filled";
+    ControlMessage r = m;
+    r.reply = true;
+    r.to_pid = getpid();  // alive: the sweep keeps it
+    r.to_start = m.from_start;
+    r.argument = "a reply";
+    EXPECT_TRUE(q.send(r));
+    EXPECT_GE(q.sweep_dead(), sent);
+    EXPECT_TRUE(q.send(m));  // room again
+    EXPECT_EQ(q.purge_stale(ghost, 0), 1);
+    const auto got = q.receive(getpid());
+    ASSERT_TRUE(got.has_value());
+    EXPECT_TRUE(got->reply);
+    EXPECT_EQ(got->argument, "a reply");
+}
+
 }  // namespace
 }  // namespace tessera
