@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <typeinfo>
 
 #include "fuzz_harnesses.h"
@@ -31,11 +32,19 @@ int fuzz_image(const uint8_t* data, size_t size) {
     // 91-byte BMP says 1048580 x 3, 37 MB and ~2 s under ASan before OpenImageIO finds the end
     // of the file), and refusing sizes against the memory available is the resource checks'
     // job, not the reader's; this harness fuzzes the decoding of what fits.
-    if (auto in = OIIO::ImageInput::open(path)) {
+    // (Only for files that go to OpenImageIO: Tessera reads PNG, TGA and PFM itself, and
+    // OpenImageIO's PNG reader leaks a string when libpng longjmps out of a truncated file.)
+    const std::string_view e(ext);
+    const bool native = e == "png" || e == "tga" || e == "pfm" || (size >= 5 && data[1] == 0x89 &&
+                                                                  data[2] == 'P' && data[3] == 'N');
+    if (native) {
+    } else if (auto in = OIIO::ImageInput::open(path)) {
         const OIIO::ImageSpec& spec = in->spec();
         if (uint64_t(std::max(spec.width, 0)) * uint64_t(std::max(spec.height, 0)) *
                 uint64_t(std::max(spec.nchannels, 0)) > (uint64_t(1) << 22))
             return 0;
+    } else {
+        OIIO::geterror();  // OpenImageIO keeps an unretrieved error string (LeakSanitizer)
     }
     try {
         const RgbImage img = read_rgb_image(path, *enc);

@@ -15,6 +15,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     // that fails to decode.
     const std::string junk = tessera::fuzz::write_temp_file("warmup.img", "junk", 4);
     OIIO::ImageInput::open(junk);
+    OIIO::geterror();
     return 0;
 }
 #endif
