@@ -63,4 +63,6 @@ add_test(NAME cli.hardening
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hardening_test.sh $<TARGET_FILE:tessera>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hardening
                  $<TARGET_FILE:tessera_ctl_flood>)
-set_tests_properties(cli.hardening PROPERTIES LABELS "golden;cli" TIMEOUT 300)
+# RUN_SERIAL: its flood fills this user's control message queue for a few seconds, which would
+# make concurrent users of the queue (cli.control, the IpcControl unit tests) see "queue full".
+set_tests_properties(cli.hardening PROPERTIES LABELS "golden;cli" TIMEOUT 300 RUN_SERIAL TRUE)
