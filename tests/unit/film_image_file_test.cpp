@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "film/image_file.h"
+#include "image_test_util.h"
 #include "oiio/oiio_module.h"
 
 using namespace tessera;
@@ -21,22 +22,13 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch() {
-    static const fs::path d = [] {
-        fs::path p = fs::temp_directory_path() / ("tessera_image_file_" + std::to_string(getpid()));
-        fs::create_directories(p);
-        return p;
-    }();
+    static const fs::path d = tessera::testing::image_scratch_dir("image_file");
     return d;
 }
 
 void write_with_oiio(const fs::path& path, int w, int h, int nc, OIIO::TypeDesc type,
                      const void* data) {
-    auto out = OIIO::ImageOutput::create(path.string());
-    ASSERT_TRUE(out) << OIIO::geterror();
-    OIIO::ImageSpec spec(w, h, nc, type);
-    ASSERT_TRUE(out->open(path.string(), spec)) << out->geterror();
-    ASSERT_TRUE(out->write_image(type, data)) << out->geterror();
-    out->close();
+    tessera::testing::write_image_with_oiio(path, w, h, nc, type, data);
 }
 
 /// Reads path both ways and expects identical results, except that OpenImageIO premultiplies

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "image_test_util.h"
 #include "materials/textures.h"
 #include "scene/material_factory.h"
 #include "spectral/color.h"
@@ -78,12 +79,7 @@ const fs::path& scratch_dir() {
 
 void write_image(const fs::path& path, int w, int h, int nc, OIIO::TypeDesc type,
                  const void* data) {
-    auto out = OIIO::ImageOutput::create(path.string());
-    ASSERT_TRUE(out) << OIIO::geterror();
-    OIIO::ImageSpec spec(w, h, nc, type);
-    ASSERT_TRUE(out->open(path.string(), spec)) << out->geterror();
-    ASSERT_TRUE(out->write_image(type, data)) << out->geterror();
-    out->close();
+    tessera::testing::write_image_with_oiio(path, w, h, nc, type, data);
 }
 
 float srgb_decode(double c) {
