@@ -100,16 +100,19 @@ bool read_stb(const std::string& path, oiio::OiioImage* out, std::string* error)
     const bool sixteen = stbi_is_16_bit_from_file(f);
     *out = oiio::OiioImage{};
     const size_t n = size_t(w) * size_t(h) * size_t(nc);
-    out->pixels.resize(n);
+    // The float pixels are allocated once stb has decoded the file: a truncated file declaring
+    // a large size fails fast instead of filling gigabytes first (found by fuzz_image).
     if (sixteen) {
         std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_from_file_16(f, &w, &h, &nc, 0),
                                                      &stbi_image_free);
         if (!px) return (*error = std::string("cannot decode: ") + stbi_failure_reason(), false);
+        out->pixels.resize(n);
         for (size_t i = 0; i < n; ++i) out->pixels[i] = float(px.get()[i]) * (1.0f / 65535.0f);
     } else {
         std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_file(f, &w, &h, &nc, 0),
                                                      &stbi_image_free);
         if (!px) return (*error = std::string("cannot decode: ") + stbi_failure_reason(), false);
+        out->pixels.resize(n);
         for (size_t i = 0; i < n; ++i) out->pixels[i] = float(px.get()[i]) * (1.0f / 255.0f);
     }
     out->width = out->display_width = w;
