@@ -640,7 +640,17 @@ private:
         report(desc_.integrator.params);
         report(desc_.filter.params);
         for (auto& m : desc_.materials) report(m.params);
-        for (auto& t : desc_.textures) report(t.params);
+        for (auto& t : desc_.textures) {
+            // A texture no material names was never built: one warning for it, not one per
+            // parameter (its parameters were not "unused", the texture was).
+            const auto& built = t.value_type == "float" ? float_textures_ : textures_;
+            if (built.count(t.name)) {
+                report(t.params);
+            } else {
+                emit_warning(o_.warnings, t.loc,
+                             "Texture \"" + t.name + "\" is declared but never used");
+            }
+        }
         for (auto& s : desc_.shapes) {
             report(s.params);
             if (s.area_light) report(s.area_light->params);

@@ -67,3 +67,20 @@ TEST(SceneBuilder, FullResolutionTextureLookupIsReportedOncePerScene) {
         EXPECT_EQ(s.find("MIP-map"), std::string::npos) << s;
     fs::remove_all(dir);
 }
+
+TEST(SceneBuilder, ATextureNoMaterialUsesIsReportedOnceAsUnused) {
+    // Bitterli's living-room declares an imagemap that nothing names; that is one warning naming
+    // the texture, not a "parameter ... is not used" line per parameter.
+    const fs::path dir = fs::temp_directory_path() / ("tessera_builder_u" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    write_grey_pfm(dir / "grey.pfm");
+    const std::vector<std::string> w = build_warnings(
+        dir,
+        "WorldBegin\n"
+        "Texture \"leaf\" \"float\" \"imagemap\" \"string filename\" \"grey.pfm\" \"string filter\" \"trilinear\"\n"
+        "Shape \"sphere\"\n");
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("t.pbrt:2:"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("Texture \"leaf\" is declared but never used"), std::string::npos) << w[0];
+    fs::remove_all(dir);
+}
