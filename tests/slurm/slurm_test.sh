@@ -86,8 +86,27 @@ check "the signalled task wrote its checkpoint" \
     grep -q "checkpointed .*samples-128-256.tspart.checkpoint; requeueing" term.slurm/logs/task-1.log
 check "and no partial (its range is incomplete)" test ! -e term.slurm/parts/samples-128-256.tspart
 check "Slurm requeued it" scontrol show job "${arr}_1"
-# Slurm holds a requeued job ~2 minutes before it may start again; an admin may skip that.
-scontrol update JobId="${arr}_1" StartTime=now
+# Slurm holds a requeued job ~2 minutes before it may start again; an admin may skip that. The
+# update only sticks once the old run has finished completing and the task is PENDING again (under
+# load that takes a moment after Restarts is counted), so wait for that state, and repeat it.
+# The killed run's step must also be gone from the node first: starting the rerun while it still
+# winds down (srun waits up to KillWait for it) made the rerun's srun fail, and the task FAILED.
+raw="$(scontrol show job "${arr}_1" 2>/dev/null | sed -n 's/^JobId=\([0-9]*\).*/\1/p' | head -n1)"
+for ((i = 0; i < 150; i++)); do
+    squeue -h -s -o '%i' 2>/dev/null | grep -q "^${raw}\." || break
+    sleep 0.1
+done
+sleep 1
+for ((i = 0; i < 150; i++)); do
+    state="$(squeue -h -j "${arr}_1" -o '%T' 2>/dev/null)"
+    [[ "$state" == RUNNING || "$state" == COMPLETED ]] && break
+    if [[ "$state" == PENDING ]]; then
+        scontrol update JobId="${arr}_1" StartTime=now 2>/dev/null
+        sleep 0.3
+        [[ "$(squeue -h -j "${arr}_1" -o '%T' 2>/dev/null)" == PENDING ]] || break
+    fi
+    sleep 0.1
+done
 wait_job "$(merge_id term.slurm)" 60
 check "the requeued task resumed its checkpoint" grep -q "resuming" term.slurm/logs/task-1.log
 check "signalled + requeued render equals the one-machine hash" \
