@@ -206,15 +206,7 @@ PartialFile merge_partial_paths(const std::vector<std::string>& paths,
         if (k > 0 && s.info.sample_begin != seen[order[k - 1]].info.sample_end) contiguous = false;
         listed += fmt::format("{}{}:{}", k ? "," : "", s.info.sample_begin, s.info.sample_end);
     }
-    auto& m = out.film.metadata();
-    m["sample_ranges"] = listed;
-    m["sample_ranges_contiguous"] = contiguous ? "true" : "false";
-    m["spp"] = std::to_string(out.info.spp);
-    m["seed"] = std::to_string(out.info.seed);
-    m["scene_hash"] = out.info.scene_hash;
-    m["filter"] = out.info.filter;
-    m["integrator"] = out.info.integrator;
-    m["merged_partials"] = std::to_string(paths.size());
+    stamp_merge_metadata(out, listed, contiguous, paths.size());
     return out;
 }
 

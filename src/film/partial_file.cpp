@@ -411,16 +411,21 @@ PartialFile merge_partial_files(const std::vector<PartialFile>& parts) {
     out.info.sample_end = 0;
     for (const auto& r : ranges) out.info.sample_end = std::max(out.info.sample_end, r.second);
 
+    stamp_merge_metadata(out, listed, contiguous, parts.size());
+    return out;
+}
+
+void stamp_merge_metadata(PartialFile& out, const std::string& ranges, bool contiguous,
+                          size_t merged) {
     auto& m = out.film.metadata();
-    m["sample_ranges"] = listed;
+    m["sample_ranges"] = ranges;
     m["sample_ranges_contiguous"] = contiguous ? "true" : "false";
     m["spp"] = std::to_string(out.info.spp);
     m["seed"] = std::to_string(out.info.seed);
     m["scene_hash"] = out.info.scene_hash;
     m["filter"] = out.info.filter;
     m["integrator"] = out.info.integrator;
-    m["merged_partials"] = std::to_string(parts.size());
-    return out;
+    m["merged_partials"] = std::to_string(merged);
 }
 
 Film merge_partials(const std::vector<PartialFile>& parts) {

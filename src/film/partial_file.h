@@ -47,6 +47,12 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
 /// std::runtime_error naming the path and what is wrong.
 PartialFile read_partial(const std::string& path);
 
+/// The metadata a merge of `merged` partials records (their ranges as "a:b,c:d", whether they are
+/// contiguous, and the merged spp/seed/scene hash/filter/integrator from out.info); the one
+/// place both merge paths (merge_partial_files and tessera merge's streaming merge) write it.
+void stamp_merge_metadata(PartialFile& out, const std::string& ranges, bool contiguous,
+                          size_t merged);
+
 /// read_partial into `into`, reusing its film's memory when the file has the same layout, size
 /// and region (a merge reads many same-shaped files: a fresh film per file costs more in page
 /// faults and unmapping than reading it). On an error `into` holds an unspecified film.
