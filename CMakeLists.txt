@@ -27,6 +27,17 @@ if(TESSERA_SANITIZE)
         $<$<CONFIG:Release,MinSizeRel>:-g1>)
     target_link_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE})
 endif()
+# Speed options (issue 13; README "Benchmarks"): both off by default, so the default build is
+# portable and renders the recorded reference hashes. The build is ISO C++ (no GNU extensions), so
+# GCC does not contract a*b+c into FMAs even with -march=native.
+option(TESSERA_NATIVE "Tune for the build machine's CPU (-march=native), as pbrt-v4 builds by default" OFF)
+if(TESSERA_NATIVE)
+    target_compile_options(tessera_options INTERFACE -march=native)
+endif()
+option(TESSERA_LTO "Link-time optimisation of Tessera's own code" OFF)
+if(TESSERA_LTO)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
 # libFuzzer harnesses (tests/fuzz, scripts/fuzz): clang only; every Tessera target gets coverage
 # instrumentation, ASan and UBSan (UB aborts, so the fuzzer reports it).
 option(TESSERA_FUZZ "Build the libFuzzer harnesses (clang; ASan + UBSan)" OFF)

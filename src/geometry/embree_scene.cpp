@@ -5,7 +5,9 @@
 
 #include <embree3/rtcore.h>
 
+#include <atomic>
 #include <cmath>
+#include <mutex>
 #include <string>
 
 namespace tessera {
@@ -342,7 +344,72 @@ void EmbreeScene::bounds(Vec3f& lo, Vec3f& hi) const {
     hi = {b.upper_x, b.upper_y, b.upper_z};
 }
 
+// ---- the benchmark's ray log ----
+
+namespace {
+std::atomic<RayLog*> g_ray_log{nullptr};
+}  // namespace
+
+struct RayLog::Impl {
+    std::mutex mutex;
+    std::vector<std::unique_ptr<std::vector<Entry>>> buffers;  // one per recording thread
+    uint64_t generation = 0;  // tells a thread that its cached buffer belongs to another log
+};
+
+namespace {
+std::atomic<uint64_t> g_log_generation{0};
+}  // namespace
+
+RayLog::RayLog() : impl_(std::make_unique<Impl>()) { impl_->generation = ++g_log_generation; }
+RayLog::~RayLog() = default;
+
+void RayLog::record(const Ray& ray, bool shadow) {
+    thread_local std::vector<Entry>* buffer = nullptr;
+    thread_local uint64_t buffer_generation = 0;
+    if (buffer_generation != impl_->generation) {
+        std::lock_guard<std::mutex> lock(impl_->mutex);
+        impl_->buffers.push_back(std::make_unique<std::vector<Entry>>());
+        buffer = impl_->buffers.back().get();
+        buffer_generation = impl_->generation;
+    }
+    buffer->push_back(Entry{ray, shadow});
+}
+
+std::vector<RayLog::Entry> RayLog::take() {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    std::vector<Entry> all;
+    for (auto& b : impl_->buffers) all.insert(all.end(), b->begin(), b->end());
+    impl_->buffers.clear();
+    impl_->generation = ++g_log_generation;  // threads start new buffers after a take
+    return all;
+}
+
+void EmbreeScene::set_ray_log(RayLog* log) { g_ray_log.store(log, std::memory_order_release); }
+
+uint64_t EmbreeScene::trace_raw(const RayLog::Entry* rays, size_t count) const {
+    uint64_t hits = 0;
+    for (size_t i = 0; i < count; ++i) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        if (rays[i].shadow) {
+            RTCRay ray = to_rtc(rays[i].ray);
+            rtcOccluded1(impl_->scene, &ctx, &ray);
+            hits += ray.tfar < 0;
+        } else {
+            RTCRayHit rh{};
+            rh.ray = to_rtc(rays[i].ray);
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(impl_->scene, &ctx, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        }
+    }
+    return hits;
+}
+
 bool EmbreeScene::intersect(const Ray& r, RayHit& hit) const {
+    if (RayLog* log = g_ray_log.load(std::memory_order_relaxed)) [[unlikely]]
+        log->record(r, false);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh{};
@@ -361,6 +428,8 @@ bool EmbreeScene::intersect(const Ray& r, RayHit& hit) const {
 }
 
 bool EmbreeScene::occluded(const Ray& r) const {
+    if (RayLog* log = g_ray_log.load(std::memory_order_relaxed)) [[unlikely]]
+        log->record(r, true);
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRay ray = to_rtc(r);

@@ -23,6 +23,30 @@ struct EmbreeError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// The queries one render makes, recorded for `scripts/bench --vs-embree`, which replays them
+/// through Embree alone (EmbreeScene::trace_raw) to measure the traversal bound. Installed with
+/// EmbreeScene::set_ray_log; while installed, every intersect/occluded call appends its ray to
+/// the calling thread's buffer. Not installed (always, outside that benchmark), a query pays one
+/// relaxed atomic load.
+class RayLog {
+public:
+    struct Entry {
+        Ray ray;
+        bool shadow = false;  ///< occluded() rather than intersect()
+    };
+    RayLog();
+    ~RayLog();
+    RayLog(const RayLog&) = delete;
+    RayLog& operator=(const RayLog&) = delete;
+    void record(const Ray& ray, bool shadow);
+    /// Every recorded ray, thread by thread (each thread's in the order it cast them).
+    std::vector<Entry> take();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
 struct RayHit {
     float t = kInfinity;
     uint32_t geom_id = ~0u;  ///< id returned by add_*
@@ -71,6 +95,13 @@ public:
     bool intersect(const Ray& ray, RayHit& hit) const;
     /// Any hit with t in (ray.tmin, ray.tmax). Thread-safe after commit().
     bool occluded(const Ray& ray) const;
+
+    /// Installs (nullptr: removes) the process-wide log of queries; not thread-safe against
+    /// queries in flight, so set it between renders.
+    static void set_ray_log(RayLog* log);
+    /// The benchmark's bound: rtcIntersect1 / rtcOccluded1 on these rays and nothing else (no
+    /// hit conversion, no log); returns how many hit. Thread-safe after commit().
+    uint64_t trace_raw(const RayLog::Entry* rays, size_t count) const;
 
 private:
     struct Impl;

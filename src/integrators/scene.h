@@ -44,6 +44,8 @@ public:
     /// Radius of a sphere around the scene's bounds (valid after commit()).
     float radius() const { return radius_; }
     Vec3f center() const { return center_; }
+    /// The Embree bridge itself (the traversal-bound benchmark replays rays through it).
+    const EmbreeScene& accel() const { return accel_; }
 
     // --- construction (single-threaded, before commit) ---
     /// Adds a mesh; per-triangle area lights are created when `emission` is set.
