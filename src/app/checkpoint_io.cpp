@@ -41,7 +41,14 @@ Checkpoint read_checkpoint(const std::string& path) {
         const std::string k = line.substr(0, eq), v = line.substr(eq + 1);
         if (k.rfind("opt.", 0) == 0) c.options[k.substr(4)] = v;
         else if (k.rfind("id.", 0) == 0) c.identity[k.substr(3)] = v;
-        else if (k == "adaptive") c.adaptive = v;
+        else if (k == "adaptive") {  // written before partial files carried the statistics
+            try {
+                c.file.film.pixel_stats() = PixelStatsBuffer::from_hex(v);
+            } catch (const std::invalid_argument& e) {
+                throw FlagError("--resume: " + path + ": " + e.what() + " (checkpoint corrupted?)");
+            }
+            c.adaptive = true;
+        }
         else if (k == "windows") {
             std::stringstream ss(v);
             std::string item;
@@ -55,6 +62,7 @@ Checkpoint read_checkpoint(const std::string& path) {
             }
         }
     }
+    if (!c.file.info.adaptive.empty()) c.adaptive = true;
     // The options are applied on resume; a value that does not parse is refused here, naming
     // it (std::stoi's own exception would say only "stoi").
     RenderCommandOptions scratch;

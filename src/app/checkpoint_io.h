@@ -25,8 +25,9 @@ struct Checkpoint {
     PartialFile file;
     std::map<std::string, std::string> options, identity;
     std::vector<uint64_t> windows;
-    /// Adaptive renders: the film's PixelStatsBuffer::to_hex() ("adaptive=" line); else empty.
-    std::string adaptive;
+    /// An adaptive render's checkpoint: its statistics are file.film.pixel_stats() (from the
+    /// partial's adaptive section, or the "adaptive=" hex line older checkpoints carry).
+    bool adaptive = false;
 };
 
 /// Reads a checkpoint written with checkpoint_extra. Throws FlagError ("--resume: ...") for an

@@ -29,6 +29,12 @@ void write_merged(const PartialFile& merged, const MergeCommandOptions& o) {
         tm.op = parse_tonemap_operator(o.tonemap);
         write_png(o.png, merged.film, tm);
     }
+    // An assembled adaptive image: the summary its one-machine render prints.
+    const PixelStatsBuffer& ps = merged.film.pixel_stats();
+    if (!ps.empty()) {
+        const AdaptiveSummary a = summarize(ps, merged.film.region(), merged.info.spp);
+        std::cerr << summary_line(a.mean_spp, a.stopped_early, merged.info.spp) << "\n";
+    }
 }
 
 int run_merge_command(const MergeCommandOptions& o) {

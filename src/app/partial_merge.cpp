@@ -57,7 +57,19 @@ std::string picture_difference(const Seen& a, const Seen& b, bool compare_region
     if (a.info.filter != b.info.filter) return diff("filter", a.info.filter, b.info.filter);
     if (a.info.integrator != b.info.integrator)
         return diff("integrator", a.info.integrator, b.info.integrator);
+    if (a.info.adaptive != b.info.adaptive) {
+        auto rule = [](const std::string& r) {
+            return r.empty() ? std::string("none (uniform sampling)") : "adaptive " + r;
+        };
+        return diff("sampling", rule(a.info.adaptive), rule(b.info.adaptive));
+    }
     return "";
+}
+
+/// The statistics of the pixels of r, from `from` into `to` (both cover r).
+void copy_stats(const PixelStatsBuffer& from, PixelStatsBuffer& to, const IntRect& r) {
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) to.at(x, y) = from.at(x, y);
 }
 
 /// Reads every path on `jobs` threads and hands each file to add() under one lock, in the order
@@ -129,6 +141,11 @@ PartialFile merge_partial_paths(const std::vector<std::string>& paths,
     Sum sum;
     read_each(paths, options.jobs, seen, [&](size_t i, PartialFile& p) {
         const Seen& s = seen[i];
+        if (!s.info.adaptive.empty())
+            throw std::runtime_error(
+                paths[i] + " is a partial of an adaptive render (" + s.info.adaptive +
+                "), which holds every sample of its pixels: adaptive renders split by region, "
+                "not by sample range (assemble them with tessera merge --regions)");
         if (s.info.sample_end < s.info.sample_begin ||
             s.info.spp != s.info.sample_end - s.info.sample_begin)
             throw std::runtime_error(fmt::format(
@@ -233,6 +250,16 @@ PartialFile assemble_region_paths(const std::vector<std::string>& paths, int job
                 throw std::runtime_error(paths[i] + " is another picture than " +
                                          paths[sum.reference] + ": " + d);
         }
+        if (!s.info.adaptive.empty()) {
+            // The region's pixels' own counts and sums: the spp and error channels, exactly as
+            // the one-machine render has them.
+            if (p.film.pixel_stats().empty())
+                throw std::runtime_error(paths[i] + " is an adaptive render's partial without "
+                                         "its pixel statistics (a checkpoint?)");
+            PixelStatsBuffer& to = sum.out->film.pixel_stats();
+            if (to.empty()) to.reset(sum.out->film.region());
+            copy_stats(p.film.pixel_stats(), to, s.region);
+        }
         p.film.accum().merge_into(sum.out->film.accum());
     });
     for (size_t i = 1; i < paths.size(); ++i) {
@@ -278,6 +305,10 @@ PartialFile assemble_region_paths(const std::vector<std::string>& paths, int job
         PartialFile cropped{sum.out->info, Film(seen[0].layout, w, h, box)};
         cropped.film.metadata() = sum.out->film.metadata();
         sum.out->film.accum().merge_into(cropped.film.accum());
+        if (!sum.out->film.pixel_stats().empty()) {
+            cropped.film.pixel_stats().reset(box);
+            copy_stats(sum.out->film.pixel_stats(), cropped.film.pixel_stats(), box);
+        }
         *sum.out = std::move(cropped);
     }
     PartialFile out = std::move(*sum.out);

@@ -279,16 +279,11 @@ int render(const RenderCommandOptions& cmdline) {
                                         o.resume, have, sample_end - sample_begin));
         film.accum() = ck->file.film.accum();
         so.window_start = ck->windows;
-        if (job->adaptive != !ck->adaptive.empty())
+        if (job->adaptive != ck->adaptive)
             throw FlagError("--resume: " + o.resume + (job->adaptive ? " is not" : " is") +
                             " an adaptive render's checkpoint; --adaptive must match it");
         if (job->adaptive) {
-            try {
-                film.pixel_stats() = PixelStatsBuffer::from_hex(ck->adaptive);
-            } catch (const std::invalid_argument& e) {
-                throw FlagError("--resume: " + o.resume + ": " + e.what() +
-                                " (checkpoint corrupted?)");
-            }
+            film.pixel_stats() = ck->file.film.pixel_stats();
             if (!(film.pixel_stats().rect() == sample_area(film, splatter)))
                 throw FlagError("--resume: " + o.resume + " has another adaptive sample area");
         }
@@ -324,7 +319,8 @@ int render(const RenderCommandOptions& cmdline) {
             pi.integrator = copy.metadata()["integrator"];
             pi.sample_begin = sample_begin;
             pi.sample_end = sample_end;
-            pi.spp = sample_end - sample_begin;
+            pi.spp = sample_end - sample_begin;  // adaptive: the maximum (the film has the counts)
+            if (job->adaptive) pi.adaptive = identity.at("adaptive");
             write_partial(exr_path, copy, pi);
         } else {
             write_exr(exr_path, copy, eo);
@@ -344,7 +340,7 @@ int render(const RenderCommandOptions& cmdline) {
         pi.sample_end = unlimited ? 0 : sample_end;
         pi.spp = counts.empty() ? 0 : *std::min_element(counts.begin(), counts.end());
         pi.extra = checkpoint_extra(o, identity, counts);
-        if (so.adaptive) pi.extra += "adaptive=" + f.pixel_stats().to_hex() + "\n";
+        if (so.adaptive) pi.adaptive = identity.at("adaptive");  // the statistics go with the film
         write_partial(path, f, pi);  // temp file + rename: a crash keeps the previous one
     };
 
@@ -633,10 +629,9 @@ int render(const RenderCommandOptions& cmdline) {
                                  stats.samples, stats.wall_seconds, stats.samples_per_second,
                                  threads, o.sampler);
         if (stats.adaptive)
-            std::cerr << fmt::format("adaptive: mean {:.2f} spp (maximum {}), {:.1f} % of the "
-                                     "pixels stopped early\n",
-                                     stats.adaptive_mean_spp, sample_end - sample_begin,
-                                     100.0 * stats.adaptive_stopped_early);
+            std::cerr << summary_line(stats.adaptive_mean_spp, stats.adaptive_stopped_early,
+                                      sample_end - sample_begin)
+                      << "\n";
         if (!(partial && stats.stopped_early) && rescued.empty())
             std::cerr << "wrote " << output << (o.png.empty() ? "" : " and " + o.png) << "\n";
     }

@@ -131,14 +131,14 @@ void check_output_flag(const RenderCommandOptions& o) {
     const std::string e = lower_extension(o.output);
     if (e == ".exr" || e == ".tspart") return;
     throw FlagError("-o/--output: " + o.output + ": Tessera writes spectral OpenEXR images, so the "
-                    "name must end in .exr (or .tspart for a --sample-range partial)" +
+                    "name must end in .exr (or .tspart for a partial: of --sample-range, else of every sample)" +
                     (e == ".png" ? "; use --png " + o.output + " for a tonemapped PNG" : ""));
 }
 
 void add_render_flags(CLI::App* render, RenderCommandOptions& r) {
     render->add_option("scene", r.scene, "Scene file (pbrt-v4 format; optional with --resume)");
     render->add_option("-o,--output", r.output,
-                       "Output EXR (default: the Film's filename); with --sample-range, the partial file");
+                       "Output EXR (default: the Film's filename), or NAME.tspart: a partial file (of --sample-range, else of every sample: a --crop region for merge --regions)");
     render->add_option("--png", r.png, "Also write a tonemapped sRGB PNG");
     render->add_option("--spp", r.spp, "Samples per pixel (0 = until stopped)");
     render->add_option("--seed", r.seed, "Seed of the counter-based random stream (overrides the file)");

@@ -200,8 +200,14 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     uint64_t& sample_end = job->sample_end;
     sample_begin = 0;
     sample_end = spp;
-    const bool partial = job->partial = !o.sample_range.empty();
-    if (partial) {
+    // -o NAME.tspart without --sample-range: a partial of every sample, 0:spp (a region of a
+    // split render, assembled by `tessera merge --regions`; the only partial an adaptive render
+    // writes).
+    const bool whole_partial = o.sample_range.empty() && lower_extension(o.output) == ".tspart";
+    if (whole_partial && spp == 0)
+        throw FlagError("-o/--output: " + o.output + ": a partial needs a sample count (--spp > 0)");
+    const bool partial = job->partial = !o.sample_range.empty() || whole_partial;
+    if (!o.sample_range.empty()) {
         const auto v = parse_ints("--sample-range", o.sample_range, ':', 2);
         if (v[0] < 0 || v[1] <= v[0])
             throw FlagError("--sample-range: need 0 <= A < B, got \"" + o.sample_range + "\"");
@@ -223,11 +229,12 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     job->adaptive = adaptive_given ? o.adaptive : (o.adaptive || st.adaptive);
     if (job->adaptive) {
         const std::string flag = o.adaptive ? "--adaptive" : "the Sampler's \"bool adaptive\"";
-        if (partial)
+        if (!o.sample_range.empty())
             throw FlagError("--sample-range cannot be combined with " + flag +
                             ": a pixel's later samples depend on the decisions taken on its "
-                            "earlier ones, so an adaptive render cannot be split by sample range "
-                            "(split by region with --crop instead)");
+                            "earlier ones, so an adaptive render cannot be split by sample range; "
+                            "split it by region instead (--crop with -o NAME.tspart, assembled "
+                            "by tessera merge --regions, or tessera slurm submit --split regions)");
         if (o.sampler == "stochastic")
             throw FlagError(flag + " needs the tiled sampler (--sampler stochastic given)");
         AdaptiveParams& a = job->adaptive_params;
@@ -255,7 +262,7 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     }
     // Before the BVH build and any allocation that scales with the image or the threads.
     check_resources(*job, o);
-    finish_scene(built, width, height);
+    finish_scene(built, width, height, spp);
     job->source = std::make_unique<RenderSource>(*built.scene, *integrator, job->seed,
                                                  st.imaging_ratio);
     job->scene_hash = scene_hash(desc);

@@ -292,10 +292,6 @@ int submit(const SubmitOptions& s, const std::vector<std::string>& sbatch_extra)
             throw FlagError(flag + ": not for tessera slurm submit (each task chooses its own)");
     if (ro.sampler == "stochastic")
         throw FlagError("--sampler stochastic: Slurm tasks need the tiled sampler (checkpoints)");
-    if (ro.adaptive)
-        throw FlagError("--adaptive: not for tessera slurm yet: its tasks write partials (sample "
-                        "ranges, or regions as the range 0:spp), which carry no per-pixel "
-                        "adaptive statistics; render adaptive images with tessera render");
     if (s.merge_jobs < 1) throw FlagError("--merge-jobs: must be >= 1");
     if (!(s.signal_lead >= 0)) throw FlagError("--signal-lead: must be >= 0 seconds");
     std::vector<double> weights;
@@ -318,6 +314,11 @@ int submit(const SubmitOptions& s, const std::vector<std::string>& sbatch_extra)
     if (!fs::exists(ro.scene)) throw FlagError("scene file " + ro.scene + " does not exist");
     // Load the scene once here, so bad flags or a broken scene fail now, not in K tasks.
     std::unique_ptr<RenderJob> job = make_render_job(ro);
+    if (job->adaptive && !regions)
+        throw FlagError(std::string(ro.adaptive ? "--adaptive" : "the Sampler's \"bool adaptive\"") +
+                        " needs --split regions: an adaptive render cannot be split by sample "
+                        "range (a pixel's later samples depend on the decisions taken on its "
+                        "earlier ones), but its regions assemble exactly");
     std::string output = ro.output, png = ro.png;
     if (output.empty()) {
         const std::string& f = job->built.settings.filename;
@@ -484,8 +485,10 @@ int task(const std::string& dir, int index) {
         return 0;
     }
     RenderCommandOptions o = parse_render_args(m.render_args);
-    o.sample_range = fmt::format("{}:{}", u.sample_begin, u.sample_end);
+    // A region is every sample of its pixels: the .tspart output makes it the partial 0:spp
+    // without a --sample-range, which adaptive renders refuse.
     if (m.regions) o.crop = fmt::format("{},{},{},{}", u.x0, u.y0, u.x1, u.y1);
+    else o.sample_range = fmt::format("{}:{}", u.sample_begin, u.sample_end);
     o.output = part;
     o.checkpoint = ckpt;
     o.checkpoint_every = m.checkpoint_every;

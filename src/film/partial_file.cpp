@@ -153,9 +153,9 @@ class Reader {
         std::memcpy(&v, &bits, 4);
         return v;
     }
-    std::string str(const char* what) {
+    std::string str(const char* what, uint64_t max = kMaxString) {
         const uint64_t n = u64(what);
-        if (n > kMaxString || n > size_ - pos_) fail(std::string("bad length of ") + what);
+        if (n > max || n > size_ - pos_) fail(std::string("bad length of ") + what);
         std::string s(n, '\0');
         raw(s.data(), n, what);
         return s;
@@ -219,6 +219,8 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
         w.str(info.extra);
         w.u64(film.accum().data().size());
         w.i64s(film.accum().data());
+        w.str(info.adaptive);
+        w.str(film.pixel_stats().empty() ? std::string() : film.pixel_stats().to_bytes());
         w.u64(w.hash());
         w.close();
         if (!w.ok()) {
@@ -259,9 +261,9 @@ void read_partial_into(const std::string& path, std::optional<PartialFile>& into
     rd.raw(magic, 8, "the magic");
     if (std::memcmp(magic, kMagic, 8) != 0) rd.fail("not a Tessera partial file (bad magic)");
     const uint32_t version = rd.u32("the version");
-    if (version != kPartialVersion && version != 1)
-        rd.fail("unsupported version " + std::to_string(version) + " (expected 1 or " +
-                std::to_string(kPartialVersion) + ")");
+    if (version < 1 || version > kPartialVersion)
+        rd.fail("unsupported version " + std::to_string(version) + " (this Tessera reads 1 to " +
+                std::to_string(kPartialVersion) + "; a newer Tessera wrote it?)");
     rd.select_checksum(version);
 
     const uint32_t mode = rd.u32("the layout");
@@ -337,6 +339,24 @@ void read_partial_into(const std::string& path, std::optional<PartialFile>& into
                 std::to_string(pf.film.accum().data().size()) + ")");
     rd.i64s(pf.film.accum().data());
     pf.film.accum().add_overflows(overflows);
+    pf.film.pixel_stats() = PixelStatsBuffer();
+    pf.info.adaptive.clear();
+    if (version >= 3) {
+        pf.info.adaptive = rd.str("the adaptive rule");
+        const std::string stats = rd.str("the adaptive statistics", rd.remaining());
+        // A rule without statistics: a checkpoint written before the first window merged.
+        if (pf.info.adaptive.empty() && !stats.empty())
+            rd.fail("adaptive statistics without an adaptive rule");
+        if (!stats.empty()) {
+            try {
+                pf.film.pixel_stats() = PixelStatsBuffer::from_bytes(stats);
+            } catch (const std::invalid_argument& e) {
+                rd.fail(e.what());
+            }
+            if (!(pf.film.pixel_stats().rect().intersect(pf.film.region()) == pf.film.region()))
+                rd.fail("the adaptive statistics do not cover the region");
+        }
+    }
     const uint64_t expect = rd.hash();
     const uint64_t stored = rd.u64("the checksum");
     if (stored != expect) rd.fail("checksum mismatch (file corrupted)");
@@ -352,6 +372,10 @@ PartialFile merge_partial_files(const std::vector<PartialFile>& parts) {
                                      " is a render checkpoint; continue it with `tessera render "
                                      "--resume` instead");
         }
+        if (!parts[i].info.adaptive.empty())
+            throw std::runtime_error("merge: partial " + std::to_string(i) +
+                                     " is an adaptive render's; adaptive renders split by region, "
+                                     "not by sample range (tessera merge --regions)");
     }
     const PartialFile& a = parts.front();
     const FilmLayout& la = a.film.layout();

@@ -10,7 +10,10 @@
 //   metadata:   u64 n, then n × (str key, str value)     (Film::metadata())
 //   extra:      str                                      (opaque, e.g. the sampler's counts)
 //   sums:       u64 n = region w·h·channels, then n × i64 (AccumBuffer::data(), row-major)
+//   adaptive:   (version 3) str rule ("" for a uniform render; else PartialInfo::adaptive)
+//               str stats (Film::pixel_stats() as PixelStatsBuffer::to_bytes(); "" for none)
 //   checksum:   u64 XXH3-64 of every byte before it (version 1, still read: FNV-1a)
+// Versions 1 and 2 (no adaptive section) are still read, as uniform renders.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +33,9 @@ struct PartialInfo {
     uint64_t sample_begin = 0, sample_end = 0;  ///< sample indices [begin, end) rendered
     uint64_t spp = 0;                           ///< samples per pixel contained
     std::string extra;                          ///< opaque blob, carried unchanged
+    /// Adaptive renders: the rule, "threshold=E,min_spp=M,step=S" (compared verbatim; spp is
+    /// then the maximum) and the film carries every sampled pixel's statistics; "" otherwise.
+    std::string adaptive;
 };
 
 struct PartialFile {
@@ -37,7 +43,7 @@ struct PartialFile {
     Film film;  ///< sums, overflow count and metadata as written
 };
 
-inline constexpr uint32_t kPartialVersion = 2;
+inline constexpr uint32_t kPartialVersion = 3;
 
 /// Writes film's exact state and info to path (via path + ".tmp" and a rename). Throws
 /// std::runtime_error naming the path.

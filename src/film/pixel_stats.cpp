@@ -3,8 +3,10 @@
 #include "film/pixel_stats.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
 #include <stdexcept>
 
 #include "core/fixed_point.h"
@@ -60,13 +62,25 @@ namespace {
 
 constexpr size_t kRecordBytes = 8 + 8 + 16 + 4 + 1;
 
-void put(std::string& out, const void* data, size_t n) {
-    static const char* kHex = "0123456789abcdef";
-    const auto* b = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) {
-        out += kHex[b[i] >> 4];
-        out += kHex[b[i] & 15];
-    }
+/// Little-endian bytes of an integer (or of a float's bits) appended to out / read at pos.
+template <typename T>
+void put_le(std::string& out, T v) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+    out.append(reinterpret_cast<const char*>(b), sizeof(T));
+}
+
+template <typename T>
+T get_le(const std::string& in, size_t& pos) {
+    if (in.size() - pos < sizeof(T)) throw std::invalid_argument("adaptive state: truncated");
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, in.data() + pos, sizeof(T));
+    if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+    pos += sizeof(T);
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
 }
 
 int nibble(char c) {
@@ -75,49 +89,66 @@ int nibble(char c) {
     throw std::invalid_argument("adaptive state: not a hex digit");
 }
 
-void get(const std::string& in, size_t& pos, void* data, size_t n) {
-    if (pos + 2 * n > in.size()) throw std::invalid_argument("adaptive state: truncated");
-    auto* b = static_cast<unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i, pos += 2) b[i] = uint8_t(nibble(in[pos]) << 4 | nibble(in[pos + 1]));
-}
-
 }  // namespace
 
-std::string PixelStatsBuffer::to_hex() const {
+std::string PixelStatsBuffer::to_bytes() const {
     std::string s;
-    s.reserve(32 + stats_.size() * kRecordBytes * 2);
-    const int32_t r[4] = {rect_.x0, rect_.y0, rect_.x1, rect_.y1};
-    put(s, r, sizeof r);
+    s.reserve(16 + stats_.size() * kRecordBytes);
+    for (int32_t v : {rect_.x0, rect_.y0, rect_.x1, rect_.y1}) put_le(s, v);
     for (const PixelStat& p : stats_) {
-        put(s, &p.n, 8);
-        put(s, &p.sum, 8);
-        put(s, &p.sum2, 16);
-        put(s, &p.error, 4);
-        put(s, &p.active, 1);
+        put_le(s, p.n);
+        put_le(s, p.sum);
+        put_le(s, uint64_t(p.sum2));        // low 64 bits
+        put_le(s, int64_t(p.sum2 >> 64));   // high 64 bits, signed
+        put_le(s, p.error);
+        put_le(s, p.active);
+    }
+    return s;
+}
+
+PixelStatsBuffer PixelStatsBuffer::from_bytes(const std::string& bytes) {
+    size_t pos = 0;
+    int32_t r[4];
+    for (int32_t& v : r) v = get_le<int32_t>(bytes, pos);
+    const IntRect rect{r[0], r[1], r[2], r[3]};
+    if (rect.width() < 0 || rect.height() < 0 || rect.width() > 1 << 20 || rect.height() > 1 << 20)
+        throw std::invalid_argument("adaptive state: bad rectangle");
+    const uint64_t n = uint64_t(std::max(0, rect.width())) * uint64_t(std::max(0, rect.height()));
+    if ((bytes.size() - pos) / kRecordBytes != n || (bytes.size() - pos) % kRecordBytes != 0)
+        throw std::invalid_argument("adaptive state: wrong length");
+    PixelStatsBuffer b;
+    b.reset(rect);
+    for (PixelStat& p : b.stats_) {
+        p.n = get_le<uint64_t>(bytes, pos);
+        p.sum = get_le<int64_t>(bytes, pos);
+        const uint64_t lo = get_le<uint64_t>(bytes, pos);
+        const int64_t hi = get_le<int64_t>(bytes, pos);
+        p.sum2 = Int128(hi) * (Int128(1) << 64) + Int128(lo);
+        p.error = get_le<float>(bytes, pos);
+        p.active = get_le<uint8_t>(bytes, pos);
+        if (p.active > 1) throw std::invalid_argument("adaptive state: bad active flag");
+    }
+    return b;
+}
+
+std::string PixelStatsBuffer::to_hex() const {
+    static const char* kHex = "0123456789abcdef";
+    const std::string b = to_bytes();
+    std::string s;
+    s.reserve(b.size() * 2);
+    for (unsigned char c : b) {
+        s += kHex[c >> 4];
+        s += kHex[c & 15];
     }
     return s;
 }
 
 PixelStatsBuffer PixelStatsBuffer::from_hex(const std::string& text) {
-    size_t pos = 0;
-    int32_t r[4];
-    get(text, pos, r, sizeof r);
-    const IntRect rect{r[0], r[1], r[2], r[3]};
-    if (rect.width() < 0 || rect.height() < 0 || rect.width() > 1 << 20 || rect.height() > 1 << 20)
-        throw std::invalid_argument("adaptive state: bad rectangle");
-    PixelStatsBuffer b;
-    b.reset(rect);
-    if (text.size() != pos + b.stats_.size() * kRecordBytes * 2)
-        throw std::invalid_argument("adaptive state: wrong length");
-    for (PixelStat& p : b.stats_) {
-        get(text, pos, &p.n, 8);
-        get(text, pos, &p.sum, 8);
-        get(text, pos, &p.sum2, 16);
-        get(text, pos, &p.error, 4);
-        get(text, pos, &p.active, 1);
-        if (p.active > 1) throw std::invalid_argument("adaptive state: bad active flag");
-    }
-    return b;
+    if (text.size() % 2 != 0) throw std::invalid_argument("adaptive state: truncated");
+    std::string b(text.size() / 2, '\0');
+    for (size_t i = 0; i < b.size(); ++i)
+        b[i] = char(nibble(text[2 * i]) << 4 | nibble(text[2 * i + 1]));
+    return from_bytes(b);
 }
 
 AdaptiveSummary summarize(const PixelStatsBuffer& b, const IntRect& region, uint64_t max_spp) {
@@ -136,6 +167,14 @@ AdaptiveSummary summarize(const PixelStatsBuffer& b, const IntRect& region, uint
     s.mean_spp = total / double(s.pixels);
     s.stopped_early = double(early) / double(s.pixels);
     return s;
+}
+
+std::string summary_line(double mean_spp, double stopped_early, uint64_t max_spp) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "adaptive: mean %.2f spp (maximum %llu), %.1f %% of the pixels stopped early",
+                  mean_spp, static_cast<unsigned long long>(max_spp), 100.0 * stopped_early);
+    return buf;
 }
 
 }  // namespace tessera

@@ -68,8 +68,13 @@ class PixelStatsBuffer {
     const std::vector<PixelStat>& data() const { return stats_; }
     bool operator==(const PixelStatsBuffer&) const = default;
 
-    /// Lower-case hex of every record (rect first), for checkpoints; from_hex reads it back
-    /// (std::invalid_argument for malformed text).
+    /// Every record as bytes (rect as 4 × i32, then per pixel n, Σ Y, Σ Y², error, active:
+    /// 37 bytes, little-endian), for partial files; from_bytes reads it back
+    /// (std::invalid_argument for malformed data).
+    std::string to_bytes() const;
+    static PixelStatsBuffer from_bytes(const std::string& bytes);
+    /// to_bytes() as lower-case hex, for the checkpoints written before partial files carried
+    /// the statistics (still read); from_hex reads it back.
     std::string to_hex() const;
     static PixelStatsBuffer from_hex(const std::string& text);
 
@@ -86,5 +91,8 @@ struct AdaptiveSummary {
     uint64_t pixels = 0;
 };
 AdaptiveSummary summarize(const PixelStatsBuffer& b, const IntRect& region, uint64_t max_spp);
+/// The line `tessera render` and `tessera merge --regions` print for an adaptive image:
+/// "adaptive: mean M spp (maximum N), P % of the pixels stopped early".
+std::string summary_line(double mean_spp, double stopped_early, uint64_t max_spp);
 
 }  // namespace tessera

@@ -35,6 +35,12 @@ add_test(NAME cli.render_merge_equalities
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(cli.render_merge_equalities PROPERTIES LABELS golden)
 
+# Adaptive renders split by region (--crop -o NAME.tspart) and assembled equal the whole render.
+add_test(NAME cli.adaptive_regions_assemble
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/adaptive_regions_test.sh $<TARGET_FILE:tessera>
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/adaptive-regions)
+set_tests_properties(cli.adaptive_regions_assemble PROPERTIES LABELS golden)
+
 add_test(NAME golden.instancing_matches_flat
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/instancing_test.sh $<TARGET_FILE:tessera>
                  ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/instancing)

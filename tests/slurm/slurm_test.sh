@@ -3,7 +3,8 @@
 # root from tests/slurm/slurm.conf.in, state in WORK_DIR): 4 array tasks + afterok merge equal
 # the one-machine render's hash; a task sent SIGTERM (scancel --signal=TERM) checkpoints,
 # requeues and still gives that hash; a deleted partial makes the merge fail naming its range
-# and write nothing; the region split's assembly equals the one-machine hash too.
+# and write nothing; the region split's assembly equals the one-machine hash too, and so does an
+# adaptive render's (--adaptive --split regions; the range split refuses --adaptive).
 # Usage: slurm_test.sh TESSERA SOURCE_DIR WORK_DIR. Exit 77 (skipped) without root or Slurm.
 set -u
 tessera=$1 src=$2 work=$3
@@ -122,6 +123,22 @@ check "4 region tasks assembled equal the one-machine hash" \
     test "$(hash_of regions.exr)" = "$(hash_of one.exr)"
 check "regions weighted 1,2,2,1 over 32 rows" test "$(ls regions.slurm/parts | tr '\n' ' ')" = \
     "region-0-0-32-5.tspart region-0-16-32-27.tspart region-0-27-32-32.tspart region-0-5-32-16.tspart "
+
+# --- 5. adaptive: refused as sample ranges, assembled exactly as regions --------------------
+adapt=(--resolution 24x24 --spp 32 --seed 4 --spectrum s8v --adaptive --adaptive-threshold 0.02
+       --adaptive-min-spp 8 --adaptive-step 8)
+"$tessera" render "$scene" "${adapt[@]}" --quiet -o adaptive-one.exr || exit 1
+"$tessera" slurm submit "$scene" "${adapt[@]}" --tasks 3 -o "$work/adaptive-ranges.exr" 2>aranges.err
+check "--adaptive with the default range split is refused (exit 2)" test $? -eq 2
+check "  naming --split regions" grep -q -- "--adaptive needs --split regions" aranges.err
+check "  and submitting nothing" test ! -e adaptive-ranges.slurm/job.conf
+"$tessera" slurm submit "$scene" "${adapt[@]}" --tasks 3 --split regions -o "$work/adaptive.exr" \
+    >/dev/null 2>&1
+wait_job "$(merge_id adaptive.slurm)" 60
+check "3 adaptive region tasks assembled equal the one-machine adaptive render's hash" \
+    test "$(hash_of adaptive.exr)" = "$(hash_of adaptive-one.exr)"
+check "  and its spp channel" \
+    "$tessera" compare adaptive-one.exr adaptive.exr --channels spp --fail 0 --warn 0 >/dev/null
 
 echo "slurm test: $passes passed, $fails failed in $((SECONDS - start_s)) s"
 [[ $fails -eq 0 ]]

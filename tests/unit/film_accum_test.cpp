@@ -14,6 +14,9 @@
 #include "film/splatter.h"
 #include "tessera_tables.inc"
 
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
 namespace tessera {
 namespace {
 
@@ -381,39 +384,93 @@ TEST(FilmAccum, MismatchedPartialsAreRefused) {
     (void)all;
 }
 
-TEST(FilmAccum, VersionOnePartialFilesWithTheirFnvChecksumAreStillRead) {
-    // Version 2 changed only the checksum (FNV-1a -> XXH3-64, for merge speed); a version-1 file
-    // (what Tessera wrote before) must still read, with the same sums.
+TEST(FilmAccum, VersionOneAndTwoPartialFilesAreStillRead) {
+    // Version 2 changed only the checksum (FNV-1a -> XXH3-64, for merge speed); version 3 added
+    // the adaptive section (two strings before the checksum). Files of both older versions (what
+    // Tessera wrote before) must still read, with the same sums, as uniform renders.
     Film film(FilmLayout::aov(), 4, 3, {0, 0, 4, 3});
     film.accum().add(1, 1, 0, 1.5);
     film.accum().add(3, 2, 1, -2.25);
     const std::string path = temp_path("v1.tpart");
     write_partial(path, film, info_for(0, 1));
-    std::string bytes;
+    std::string v3;
     {
         std::ifstream in(path, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
+        v3.assign(std::istreambuf_iterator<char>(in), {});
     }
-    ASSERT_EQ(bytes[8], char(kPartialVersion));
-    bytes[8] = 1;
-    bytes.resize(bytes.size() - 8);
-    uint64_t h = 14695981039346656037ull;
-    for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
-    for (int i = 0; i < 8; ++i) bytes.push_back(char(uint8_t(h >> (8 * i))));
-    {
+    ASSERT_EQ(v3[8], char(kPartialVersion));
+    ASSERT_EQ(kPartialVersion, 3u);
+    // Without the adaptive section (two empty strings: 16 zero bytes) and the checksum.
+    ASSERT_EQ(v3.substr(v3.size() - 24, 16), std::string(16, '\0'));
+    const std::string body = v3.substr(0, v3.size() - 24);
+    auto with_checksum = [](std::string bytes, uint32_t version) {
+        bytes[8] = char(version);
+        uint64_t h = 14695981039346656037ull;
+        if (version == 1)
+            for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+        else
+            h = XXH3_64bits(bytes.data(), bytes.size());
+        for (int i = 0; i < 8; ++i) bytes.push_back(char(uint8_t(h >> (8 * i))));
+        return bytes;
+    };
+    auto write = [&](const std::string& bytes) {
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out << bytes;
+    };
+    for (uint32_t version : {1u, 2u}) {
+        write(with_checksum(body, version));
+        const PartialFile old = read_partial(path);
+        EXPECT_EQ(old.film.accum().data(), film.accum().data()) << "version " << version;
+        EXPECT_TRUE(old.info.adaptive.empty());
+        EXPECT_TRUE(old.film.pixel_stats().empty());
     }
-    const PartialFile v1 = read_partial(path);
-    EXPECT_EQ(v1.film.accum().data(), film.accum().data());
-    // The same bytes under version 2's checksum are corrupt.
-    bytes[8] = 2;
-    {
-        std::ofstream out(path, std::ios::binary | std::ios::trunc);
-        out << bytes;
-    }
+    // Version 1's bytes under version 2's checksum are corrupt.
+    std::string v1 = with_checksum(body, 1);
+    v1[8] = 2;
+    write(v1);
+    EXPECT_THROW(read_partial(path), std::runtime_error);
+    // A version-2 file with the adaptive section has trailing bytes.
+    std::string v2 = with_checksum(v3.substr(0, v3.size() - 8), 2);
+    write(v2);
     EXPECT_THROW(read_partial(path), std::runtime_error);
     std::filesystem::remove(path);
+}
+
+TEST(FilmAccum, AdaptivePartialsCarryTheirPixelStatistics) {
+    // An adaptive render's partial: the rule and every sampled pixel's n, Σ Y, Σ Y², error and
+    // active flag, read back exactly (the spp and error channels of an assembled image).
+    Film film(FilmLayout::aov(), 6, 4, {1, 1, 5, 3});
+    film.accum().add(2, 1, 0, 0.5);
+    PixelStatsBuffer& ps = film.pixel_stats();
+    ps.reset({0, 0, 6, 4});  // the sample area: the region and its filter border
+    uint64_t overflows = 0;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 6; ++x) {
+            PixelStat& p = ps.at(x, y);
+            for (int k = 0; k <= x + y; ++k) add_luminance(p, 0.25 * k + 1e-3 * x - 3.0 * (y == 2), overflows);
+            p.sum2 += Int128(1) << 70;  // a high word the low 64 bits do not hold
+            p.error = float(x) * 0.5f - 1;
+            p.active = uint8_t((x + y) % 2);
+        }
+    PartialInfo info = info_for(0, 64);
+    info.adaptive = "threshold=0.01,min_spp=8,step=8";
+    const std::string path = temp_path("adaptive.tpart");
+    write_partial(path, film, info);
+    const PartialFile back = read_partial(path);
+    EXPECT_EQ(back.info.adaptive, info.adaptive);
+    EXPECT_EQ(back.film.pixel_stats(), ps);
+    EXPECT_EQ(back.film.accum().data(), film.accum().data());
+    // Statistics without a rule are refused; a uniform partial has neither.
+    info.adaptive.clear();
+    write_partial(path, film, info);
+    EXPECT_THROW(read_partial(path), std::runtime_error);
+    film.pixel_stats() = PixelStatsBuffer();
+    write_partial(path, film, info);
+    EXPECT_TRUE(read_partial(path).film.pixel_stats().empty());
+    std::filesystem::remove(path);
+    // The range merge refuses adaptive partials (their samples depend on earlier ones).
+    PartialFile a = back;
+    EXPECT_THROW(merge_partial_files({a}), std::runtime_error);
 }
 
 TEST(FilmAccum, CorruptPartialFilesAreRejected) {
@@ -447,7 +504,7 @@ TEST(FilmAccum, CorruptPartialFilesAreRejected) {
     bad[8] = 9;  // no such version
     expect_error(bad, "version");
     bad = bytes;
-    bad[bytes.size() - 20] ^= 1;  // inside the sums
+    bad[bytes.size() - 40] ^= 1;  // inside the sums
     expect_error(bad, "checksum");
     expect_error(bytes.substr(0, bytes.size() - 30), "truncated");
     expect_error(bytes + "x", "trailing");
