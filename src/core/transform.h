@@ -52,4 +52,29 @@ private:
     Matrix4 m_, inv_;
 };
 
+/// Householder reflection of x through the plane ⟂ w (w ≠ 0).
+template <typename T>
+Vec3T<T> reflect_through(const Vec3T<T>& x, const Vec3T<T>& w) {
+    return x - w * (2 * dot(w, x) / dot(w, w));
+}
+
+/// pbrt-v4's RotateFromTo(from, to) applied to x: the reflection that swaps `from` with a
+/// coordinate axis r, then the one that swaps r with `to` (Möller & Hughes 1999). r is the
+/// first of x, y along which both unit vectors have a component below 0.72 in magnitude, else z.
+/// rotate_from_to(to, from, ·) is its inverse (the same r, the reflections in reverse order).
+template <typename T>
+Vec3T<T> rotate_from_to(const Vec3T<T>& from, const Vec3T<T>& to, const Vec3T<T>& x) {
+    const T limit = T(0.72);
+    Vec3T<T> r{0, 0, 1};
+    if (std::abs(from.x) < limit && std::abs(to.x) < limit)
+        r = {1, 0, 0};
+    else if (std::abs(from.y) < limit && std::abs(to.y) < limit)
+        r = {0, 1, 0};
+    const Vec3T<T> a = r - from, b = r - to;
+    Vec3T<T> y = x;
+    if (dot(a, a) > 0) y = reflect_through(y, a);
+    if (dot(b, b) > 0) y = reflect_through(y, b);
+    return y;
+}
+
 }  // namespace tessera

@@ -33,6 +33,11 @@ struct SurfacePoint {
     /// materials with bump or normal maps carry dpdv, dndu, dndv; other hits and light samples
     /// may leave them zero (AnalyticShape::surface_at_without_derivatives).
     Vec3f dndu{0, 0, 0}, dndv{0, 0, 0};
+    /// Screen-space derivatives of uv, per pixel step in x and y (pbrt-v4's dudx, dvdx, dudy,
+    /// dvdy from ComputeDifferentials: integrators/footprint.h). Zero where no footprint is
+    /// known (light samples; scenes whose textures do not filter): textures then read their
+    /// full resolution.
+    float dudx = 0, dvdx = 0, dudy = 0, dvdy = 0;
     ShadingTangents tangents = ShadingTangents::kSurface;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "integrators/footprint.h"
 #include "integrators/integrator.h"
 #include "spectral/color.h"
 
@@ -49,6 +50,7 @@ public:
         SampledWavelengths& wl = out.wl;
         SampledSpectrum L(0.0f), beta(1.0f);
         Ray ray = camera_ray;
+        PathFootprint footprint(scene.camera(), camera_ray);
         bool specular_bounce = false;
         float eta_scale = 1;
         float prev_bsdf_pdf = 0;
@@ -110,6 +112,7 @@ public:
             }
             const Material* mat = hit.material;
             if (!mat) break;
+            footprint.at_hit(hit.sp);
             SurfacePoint mapped;  // bump/normal maps replace the shading frame
             const SurfacePoint& sp =
                 mat->maps_shading() ? (mapped = mat->shading_point(hit.sp, wo)) : hit.sp;
@@ -150,6 +153,7 @@ public:
                 break;
             }
             beta *= bs.f * (std::abs(dot(bs.wi, sp.ns)) / bs.pdf);
+            footprint.after_bounce(sp, wo, bs);
             TESSERA_TRACE(trace, "  BSDF sample wi={} pdf {:.6g}{} beta {}", fmt_vec(bs.wi), bs.pdf,
                           bs.specular ? " (specular)" : "", fmt_spec(beta));
             specular_bounce = bs.specular;
@@ -196,6 +200,7 @@ public:
         SampledWavelengths& wl = out.wl;
         SampledSpectrum L(0.0f), beta(1.0f);
         Ray ray = camera_ray;
+        PathFootprint footprint(scene.camera(), camera_ray);
         const Material* inside = nullptr;
         for (int depth = 0;; ++depth) {
             SurfaceHit hit;
@@ -215,6 +220,7 @@ public:
             }
             const Material* mat = hit.material;
             if (!mat || depth == max_depth_) break;
+            footprint.at_hit(hit.sp);
             SurfacePoint mapped;  // bump/normal maps replace the shading frame
             const SurfacePoint& sp =
                 mat->maps_shading() ? (mapped = mat->shading_point(hit.sp, wo)) : hit.sp;
@@ -225,6 +231,7 @@ public:
                                  wl, bs))
                     break;
                 beta *= bs.f * (std::abs(dot(bs.wi, sp.ns)) / bs.pdf);
+                footprint.after_bounce(sp, wo, bs);
                 if (bs.transmission)
                     inside = dot(bs.wi, sp.ng) < 0 && mat->absorbs() ? mat : nullptr;
                 ray = spawn_ray(sp, bs.wi);
@@ -265,6 +272,7 @@ public:
         out.aov = Vec3f{0, 0, 0};
         SurfaceHit hit;
         if (!scene.intersect(ray, hit)) return;
+        PathFootprint(scene.camera(), ray).at_hit(hit.sp);  // textures as the render sees them
         if (kind_ == "normal") {  // the shading normal, bump- or normal-mapped
             out.aov = hit.material ? hit.material->shading_point(hit.sp, -ray.d).ns : hit.sp.ns;
         } else if (kind_ == "depth") {

@@ -5,6 +5,17 @@
 
 namespace tessera {
 
+namespace {
+
+/// Whether a hit needs dpdv, dndu, dndv: bump and normal maps, and every hit of a scene with
+/// texture footprints (dpdu, dpdv give the uv derivatives; specular bounces bend their
+/// differentials with dndu, dndv).
+bool full_derivatives(const ProjectiveCamera& camera, const Material* m) {
+    return camera.texture_footprints() || (m && m->maps_shading());
+}
+
+}  // namespace
+
 void Scene::add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr emission,
                      bool two_sided, const std::string& name,
                      const std::function<SpectrumPtr(uint32_t)>& emission_for_triangle,
@@ -194,8 +205,9 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         } else {
             const Vec3f o = inst.instance_from_world.point(ray.o);
             const Vec3f d = inst.instance_from_world.vector(ray.d);
-            // dpdv, dndu, dndv only for bump and normal maps (they cost a hit on a quadric).
-            sp = g.material && g.material->maps_shading()
+            // dpdv, dndu, dndv only for bump and normal maps and texture footprints (they
+            // cost a hit on a quadric).
+            sp = full_derivatives(*camera_, g.material)
                      ? g.shape->surface_at(o, d, rh.t)
                      : g.shape->surface_at_without_derivatives(o, d, rh.t);
         }
@@ -224,7 +236,7 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
         hit.light = g.lights.empty() ? nullptr : g.lights[rh.prim_id];
     } else {
-        hit.sp = g.material && g.material->maps_shading()
+        hit.sp = full_derivatives(*camera_, g.material)
                      ? g.shape->surface_at(ray.o, ray.d, rh.t)
                      : g.shape->surface_at_without_derivatives(ray.o, ray.d, rh.t);
         hit.light = g.lights.empty() ? nullptr : g.lights[0];

@@ -9,6 +9,7 @@
 // tracking step from media/medium.h's MediumDim streams, so renders are bit-reproducible.
 #include <cmath>
 
+#include "integrators/footprint.h"
 #include "integrators/integrator.h"
 
 namespace tessera {
@@ -47,6 +48,7 @@ public:
         SampledSpectrum L(0.0f), beta(1.0f), r_u(1.0f), r_l(1.0f);
         Ray ray = camera_ray;
         ray.d = normalize(ray.d);
+        PathFootprint footprint(scene.camera(), camera_ray);
         const Medium* medium = scene.camera_medium();
         const Material* absorbing = nullptr;  // Tessera's tinted glass, outside media
         bool specular_bounce = false;
@@ -111,6 +113,7 @@ public:
                                 ray.o = p;
                                 ray.d = wi;
                                 ray.tmin = 0;
+                                footprint.drop();
                                 specular_bounce = false;
                                 TESSERA_TRACE(trace, "  medium: scattered at depth {} beta {}", depth,
                                               fmt_spec(beta));
@@ -174,6 +177,7 @@ public:
             }
             if (depth++ >= max_depth_ || !mat) break;
             const int v = depth - 1;
+            footprint.at_hit(hit.sp);
             SurfacePoint mapped;
             const SurfacePoint& sp =
                 mat->maps_shading() ? (mapped = mat->shading_point(hit.sp, wo)) : hit.sp;
@@ -186,6 +190,7 @@ public:
                              rng.get(v, BounceDim::kBsdfU), rng.get(v, BounceDim::kBsdfV), wl, bs))
                 break;
             beta *= bs.f * (std::abs(dot(bs.wi, sp.ns)) / bs.pdf);
+            footprint.after_bounce(sp, wo, bs);
             const float pdf = bs.pdf_is_proportional ? mat->pdf(sp, wo, bs.wi) : bs.pdf;
             r_l = r_u * (1 / pdf);
             specular_bounce = bs.specular;

@@ -2,35 +2,16 @@
 // formulas restated in bump.h; the code is our own).
 #include "materials/bump.h"
 
+#include <cmath>
 #include <stdexcept>
 
+#include "core/transform.h"
 #include "materials/microfacet.h"
 #include "materials/textures.h"
 
 namespace tessera {
 
 namespace {
-
-/// Householder reflection of x through the plane ⟂ w (w ≠ 0).
-Vec3f reflect_through(const Vec3f& x, const Vec3f& w) {
-    return x - w * (2 * dot(w, x) / dot(w, w));
-}
-
-/// pbrt-v4's RotateFromTo(from, to) applied to x: the reflection that swaps `from` with a
-/// coordinate axis r, then the one that swaps r with `to` (Möller & Hughes 1999). r is the
-/// first of x, y along which both unit vectors have a component below 0.72 in magnitude, else z.
-Vec3f rotate_from_to(const Vec3f& from, const Vec3f& to, const Vec3f& x) {
-    Vec3f r{0, 0, 1};
-    if (std::abs(from.x) < 0.72f && std::abs(to.x) < 0.72f)
-        r = {1, 0, 0};
-    else if (std::abs(from.y) < 0.72f && std::abs(to.y) < 0.72f)
-        r = {0, 1, 0};
-    const Vec3f a = r - from, b = r - to;
-    Vec3f y = x;
-    if (dot(a, a) > 0) y = reflect_through(y, a);
-    if (dot(b, b) > 0) y = reflect_through(y, b);
-    return y;
-}
 
 /// sp with the shading geometry pbrt's SetShadingGeometry(ns, dpdu, dpdv, …, false) leaves:
 /// the normal turned to the geometric normal's side.
@@ -79,7 +60,11 @@ void shading_tangents(const SurfacePoint& sp, Vec3f& dpdu, Vec3f& dpdv) {
 SurfacePoint bump_map(const SurfacePoint& sp, const SpectrumTexture& displacement) {
     Vec3f dpdu, dpdv;
     shading_tangents(sp, dpdu, dpdv);
-    constexpr float du = kBumpDelta, dv = kBumpDelta;
+    // pbrt-v4's BumpMap: half the footprint's extent in u (and v), kBumpDelta where it is 0.
+    float du = 0.5f * (std::abs(sp.dudx) + std::abs(sp.dudy));
+    if (du == 0) du = kBumpDelta;
+    float dv = 0.5f * (std::abs(sp.dvdx) + std::abs(sp.dvdy));
+    if (dv == 0) dv = kBumpDelta;
     SurfacePoint shifted = sp;
     shifted.p = sp.p + dpdu * du;
     shifted.uv = sp.uv + Vec2f{du, 0};

@@ -12,10 +12,9 @@ namespace tessera {
 
 class ImageSpectrumTexture;
 
-/// Finite-difference step in u and in v of bump mapping. pbrt-v4 takes half the uv footprint of
-/// the ray differentials, ½(|∂u/∂x| + |∂u/∂y|), and this value only where that is 0; Tessera has
-/// no ray differentials, so it always takes this one. Bump textures that vary on scales above
-/// ~0.001 in uv give the same normals; pbrt's camera-ray footprint would smooth finer detail.
+/// Finite-difference step in u and in v of bump mapping where the hit has no footprint: as
+/// pbrt-v4, the step is half the uv footprint of the ray differentials, ½(|∂u/∂x| + |∂u/∂y|)
+/// (sp.dudx…, integrators/footprint.h), and this value only where that is 0.
 inline constexpr float kBumpDelta = 0.0005f;
 
 /// pbrt-v4's shading tangents (shading.dpdu, shading.dpdv) of a surface point, per
@@ -29,9 +28,9 @@ inline constexpr float kBumpDelta = 0.0005f;
 void shading_tangents(const SurfacePoint& sp, Vec3f& dpdu, Vec3f& dpdv);
 
 /// pbrt-v4's BumpMap, then SetShadingGeometry: with d the displacement (a float texture) at sp,
-/// d_u at sp moved by (δ, 0) in uv and δ·dpdu in space, d_v likewise (δ = kBumpDelta, dpdu/dpdv
-/// the shading tangents):
-///   dpdu' = dpdu + (d_u − d)/δ · ns + d · dndu,   dpdv' = dpdv + (d_v − d)/δ · ns + d · dndv,
+/// d_u at sp moved by (δu, 0) in uv and δu·dpdu in space, d_v likewise (δu = ½(|∂u/∂x| +
+/// |∂u/∂y|), δv alike, kBumpDelta where 0; dpdu/dpdv the shading tangents):
+///   dpdu' = dpdu + (d_u − d)/δu · ns + d · dndu,  dpdv' = dpdv + (d_v − d)/δv · ns + d · dndv,
 ///   ns' = normalize(dpdu' × dpdv') turned to ng's side.
 /// A constant d keeps its d·dndu term, as in pbrt (so it moves the normal on curved surfaces,
 /// and only rounds it on flat ones). Returns sp with ns, dpdu, dpdv replaced (tangents becomes

@@ -20,18 +20,31 @@ float srgb_to_linear(float v) {
     return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
 
-int positive_mod(int a, int b) {
-    const int m = a % b;
-    return m < 0 ? m + b : m;
-}
-
 }  // namespace
+
+float checkerboard_weight(float s, float t, float ds, float dt) {
+    // pbrt-v4's Checkerboard(): d is the integral of the 1D ±1 check function (scaled), bf its
+    // box-filtered value; the 2D weight of tex2 is 0.5 − bf(s)·bf(t)/2.
+    const auto d = [](float x) {
+        const float y = x / 2 - std::floor(x / 2) - 0.5f;
+        return x / 2 + y * (1 - 2 * std::abs(y));
+    };
+    const auto bf = [&](float x, float r) -> float {
+        if (std::floor(x - r) == std::floor(x + r)) return 1 - 2 * float(std::int64_t(std::floor(x)) & 1);
+        return (d(x + r) - 2 * d(x) + d(x - r)) / (r * r);
+    };
+    return 0.5f - bf(s, 1.5f * ds) * bf(t, 1.5f * dt) / 2;
+}
 
 SampledSpectrum CheckerboardTexture::eval(const SurfacePoint& sp,
                                           const SampledWavelengths& wl) const {
     const Vec2f st = map_.map(sp.uv);
-    const auto parity = (std::int64_t(std::floor(st.x)) + std::int64_t(std::floor(st.y))) & 1;
-    return parity == 0 ? tex1_->eval(sp, wl) : tex2_->eval(sp, wl);
+    const float ds = std::max(std::abs(map_.su * sp.dudx), std::abs(map_.su * sp.dudy));
+    const float dt = std::max(std::abs(map_.sv * sp.dvdx), std::abs(map_.sv * sp.dvdy));
+    const float w = checkerboard_weight(st.x, st.y, ds, dt);
+    if (w == 0) return tex1_->eval(sp, wl);
+    if (w == 1) return tex2_->eval(sp, wl);
+    return tex1_->eval(sp, wl) * (1 - w) + tex2_->eval(sp, wl) * w;
 }
 
 SampledSpectrum MixTexture::eval(const SurfacePoint& sp, const SampledWavelengths& wl) const {
@@ -46,13 +59,6 @@ SampledSpectrum BilerpTexture::eval(const SurfacePoint& sp, const SampledWavelen
     const Vec2f st = map_.map(sp.uv);
     return v00_->eval(sp, wl) * ((1 - st.x) * (1 - st.y)) + v10_->eval(sp, wl) * (st.x * (1 - st.y)) +
            v01_->eval(sp, wl) * ((1 - st.x) * st.y) + v11_->eval(sp, wl) * (st.x * st.y);
-}
-
-std::optional<WrapMode> parse_wrap_mode(const std::string& s) {
-    if (s == "repeat") return WrapMode::kRepeat;
-    if (s == "black") return WrapMode::kBlack;
-    if (s == "clamp") return WrapMode::kClamp;
-    return std::nullopt;
 }
 
 std::optional<ColorEncoding> ColorEncoding::parse(const std::string& s) {
@@ -131,83 +137,38 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
 }
 
 ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& opt)
-    : w_(image.width), h_(image.height), opt_(opt) {
-    if (w_ <= 0 || h_ <= 0 || image.rgb.size() != size_t(w_) * size_t(h_) * 3)
-        throw std::invalid_argument("ImageSpectrumTexture: malformed image");
-    const size_t n = size_t(w_) * size_t(h_);
-    rgb_.resize(n * 3);
-    for (size_t i = 0; i < n * 3; ++i) {
-        float v = image.rgb[i] * opt.scale;
-        if (opt.invert) v = std::max(0.0f, 1 - v);
-        rgb_[i] = v;
-    }
+    : w_(image.width), h_(image.height), opt_(opt),
+      mip_(image.width, image.height, image.rgb, opt.wrap, opt.pyramid) {}
+
+Vec3f ImageSpectrumTexture::finish(const Vec3f& f) const {
+    Vec3f v = f * opt_.scale;
+    if (opt_.invert) v = Vec3f{1, 1, 1} - v;
+    return {std::max(v.x, 0.0f), std::max(v.y, 0.0f), std::max(v.z, 0.0f)};
 }
 
-bool ImageSpectrumTexture::wrap(int& x, int& y) const {
-    switch (opt_.wrap) {
-        case WrapMode::kRepeat:
-            x = positive_mod(x, w_);
-            y = positive_mod(y, h_);
-            return true;
-        case WrapMode::kClamp:
-            x = std::clamp(x, 0, w_ - 1);
-            y = std::clamp(y, 0, h_ - 1);
-            return true;
-        case WrapMode::kBlack:
-            return x >= 0 && x < w_ && y >= 0 && y < h_;
-    }
-    return false;
+Vec3f ImageSpectrumTexture::filtered_rgb(const SurfacePoint& sp) const {
+    const UVMapping& m = opt_.mapping;
+    const Vec2f st = m.map(sp.uv);
+    // pbrt-v4 flips t so that v = 0 is the image's bottom row; the derivatives keep their
+    // sign, as pbrt-v4's (dsdx, dtdx), (dsdy, dtdy).
+    return finish(mip_.filter(opt_.filter, opt_.max_anisotropy, st.x, 1 - st.y, m.su * sp.dudx,
+                              m.sv * sp.dvdx, m.su * sp.dudy, m.sv * sp.dvdy));
 }
 
-int ImageSpectrumTexture::footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4],
-                                    float (&ws)[4]) const {
+Vec3f ImageSpectrumTexture::rgb(const Vec2f& uv) const {
     const Vec2f st = opt_.mapping.map(uv);
-    // pbrt-v4 flips t so that v = 0 is the bottom row of the image.
-    const float s = st.x, t = 1 - st.y;
-    if (!opt_.bilinear) {
-        xs[0] = int(std::floor(s * float(w_)));
-        ys[0] = int(std::floor(t * float(h_)));
-        ws[0] = 1;
-        return 1;
-    }
-    const float x = s * float(w_) - 0.5f, y = t * float(h_) - 0.5f;
-    const float fx = std::floor(x), fy = std::floor(y);
-    const float dx = x - fx, dy = y - fy;
-    const int x0 = int(fx), y0 = int(fy);
-    const int ox[4] = {0, 1, 0, 1}, oy[4] = {0, 0, 1, 1};
-    const float w[4] = {(1 - dx) * (1 - dy), dx * (1 - dy), (1 - dx) * dy, dx * dy};
-    for (int i = 0; i < 4; ++i) {
-        xs[i] = x0 + ox[i];
-        ys[i] = y0 + oy[i];
-        ws[i] = w[i];
-    }
-    return 4;
+    return finish(mip_.bilerp(0, st.x, 1 - st.y));
 }
 
 SampledSpectrum ImageSpectrumTexture::eval(const SurfacePoint& sp,
                                            const SampledWavelengths& wl) const {
-    // pbrt-v4: the filtered RGB becomes a spectrum in the image's colour space (sRGB: Tessera
-    // reads no chromaticities), clamped to [0, 1] for albedo, ≥ 0 for unbounded spectra.
-    const Vec3f c = rgb(sp.uv);
+    // pbrt-v4: the value becomes a spectrum in the image's colour space (sRGB: Tessera reads
+    // no chromaticities), clamped to [0, 1] for albedo, ≥ 0 (already) for unbounded spectra.
+    const Vec3f c = filtered_rgb(sp);
     const RgbColorSpace& cs = RgbColorSpace::srgb();
-    if (opt_.unbounded)
-        return sample_rgb_unbounded(cs, {std::max(c.x, 0.0f), std::max(c.y, 0.0f),
-                                         std::max(c.z, 0.0f)}, wl);
-    return sample_rgb_albedo(cs, {std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f),
-                                  std::clamp(c.z, 0.0f, 1.0f)}, wl);
-}
-
-Vec3f ImageSpectrumTexture::rgb(const Vec2f& uv) const {
-    int xs[4], ys[4];
-    float ws[4];
-    const int n = footprint(uv, xs, ys, ws);
-    Vec3f r{0, 0, 0};
-    for (int i = 0; i < n; ++i) {
-        if (ws[i] == 0 || !wrap(xs[i], ys[i])) continue;
-        const float* p = &rgb_[3 * (size_t(ys[i]) * size_t(w_) + size_t(xs[i]))];
-        r += Vec3f{p[0], p[1], p[2]} * ws[i];
-    }
-    return r;
+    if (opt_.unbounded) return sample_rgb_unbounded(cs, c, wl);
+    return sample_rgb_albedo(cs, {std::min(c.x, 1.0f), std::min(c.y, 1.0f), std::min(c.z, 1.0f)},
+                             wl);
 }
 
 }  // namespace tessera

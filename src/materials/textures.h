@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "materials/mipmap.h"
 #include "materials/texture.h"
 
 namespace tessera {
@@ -18,8 +19,11 @@ struct UVMapping {
     Vec2f map(const Vec2f& uv) const { return {su * uv.x + du, sv * uv.y + dv}; }
 };
 
-/// 2D checkerboard: tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where odd. Point-sampled (Tessera has no
-/// ray differentials, so pbrt-v4's box-filtered edges reduce to this at zero footprint).
+/// 2D checkerboard: tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where odd, filtered over the hit's
+/// footprint as pbrt-v4's Checkerboard(): with half-widths ds = 1.5·max(|∂s/∂x|, |∂s/∂y|) and dt
+/// likewise, the closed-form integral of the checks against a triangle filter gives the weight
+/// w of tex2, (1 − w)·tex1 + w·tex2 (a texture of weight 0 is not evaluated). At zero footprint
+/// (no differentials) it is the point-sampled parity.
 class CheckerboardTexture final : public SpectrumTexture {
   public:
     CheckerboardTexture(UVMapping mapping, SpectrumTexturePtr tex1, SpectrumTexturePtr tex2)
@@ -71,9 +75,9 @@ class BilerpTexture final : public SpectrumTexture {
     SpectrumTexturePtr v00_, v01_, v10_, v11_;
 };
 
-enum class WrapMode { kRepeat, kBlack, kClamp };
-/// "repeat" | "black" | "clamp" (pbrt-v4's names); nullopt otherwise.
-std::optional<WrapMode> parse_wrap_mode(const std::string& s);
+/// pbrt-v4's Checkerboard() weight of tex2 at (s, t) with footprint half-widths (ds, dt) before
+/// the 1.5 factor, i.e. ds = max(|∂s/∂x|, |∂s/∂y|).
+float checkerboard_weight(float s, float t, float ds, float dt);
 
 /// How integer pixel values decode to linear: "sRGB", "linear" or "gamma G" (pbrt-v4's names).
 struct ColorEncoding {
@@ -104,38 +108,45 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding);
 struct ImageTextureOptions {
     UVMapping mapping;
     WrapMode wrap = WrapMode::kRepeat;
-    bool bilinear = true;    ///< false: nearest texel ("point")
-    float scale = 1;         ///< texel RGB multiplier, applied before invert
-    bool invert = false;     ///< rgb → max(0, 1 − rgb)
+    MipFilter filter = MipFilter::kBilinear;  ///< pbrt-v4's "filter" (its default: bilinear)
+    float max_anisotropy = 8;                 ///< pbrt-v4's "maxanisotropy" (EWA only)
+    /// false: no pyramid, lookups bilinear at full resolution whatever the footprint (normal
+    /// maps, which pbrt-v4 reads with Image::Bilerp).
+    bool pyramid = true;
+    float scale = 1;         ///< multiplies the filtered RGB, before invert
+    bool invert = false;     ///< rgb → 1 − rgb (then clamped at 0, as pbrt-v4)
     bool unbounded = false;  ///< RGBUnboundedSpectrum (e.g. eta) instead of clamped albedo
 };
 
-/// pbrt-v4 "imagemap" with spectral texels. Lookup point (s, 1 − t) in texel units (centres at
-/// half-integers, as pbrt's Bilerp), so uv (0, 0) is the image's bottom-left corner.
+/// pbrt-v4 "imagemap" with spectral texels, looked up in pbrt-v4's MIP pyramid (mipmap.h) at
+/// (s, 1 − t), so uv (0, 0) is the image's bottom-left corner, with the footprint
+/// (su·∂u/∂x, sv·∂v/∂x), (su·∂u/∂y, sv·∂v/∂y) of the surface point's uv derivatives (zero
+/// without ray differentials: full resolution). Value: ClampZero(invert ? 1 − scale·f : scale·f)
+/// for the filtered RGB f, as pbrt-v4's SpectrumImageTexture::Evaluate.
 ///
-/// RGB → spectrum as pbrt-v4: the lookup's (bilinearly) filtered RGB goes through the sRGB
-/// RGB → spectrum table (the image's colour space; Tessera reads no chromaticities), as
-/// RGBAlbedoSpectrum of the value clamped to [0, 1], or RGBUnboundedSpectrum (≥ 0) when
-/// `unbounded`. One table lookup per evaluation; nothing is precomputed per texel.
+/// RGB → spectrum as pbrt-v4: the value goes through the sRGB RGB → spectrum table (the
+/// image's colour space; Tessera reads no chromaticities), as RGBAlbedoSpectrum of the value
+/// clamped to [0, 1], or RGBUnboundedSpectrum (≥ 0) when `unbounded`. One table lookup per
+/// evaluation; nothing is precomputed per texel.
 class ImageSpectrumTexture final : public SpectrumTexture {
   public:
     ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& options);
-    /// Bilinear (or nearest) spectral value at sp.uv; thread-safe.
+    /// Filtered spectral value at sp (uv and its derivatives); thread-safe.
     SampledSpectrum eval(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
-    /// Bilinear linear RGB at uv after scale/invert (before clamping).
+    /// The filtered RGB value at sp after scale, invert and the clamp at 0.
+    Vec3f filtered_rgb(const SurfacePoint& sp) const;
+    /// Full-resolution bilinear RGB at uv after scale, invert and the clamp at 0 (normal maps).
     Vec3f rgb(const Vec2f& uv) const;
     int width() const { return w_; }
     int height() const { return h_; }
+    const RgbMipMap& mipmap() const { return mip_; }
 
   private:
-    /// Texel (x, y) after wrapping; false when it lies outside under WrapMode::kBlack.
-    bool wrap(int& x, int& y) const;
-    /// The lookup's texels and weights (up to 4); returns how many.
-    int footprint(const Vec2f& uv, int (&xs)[4], int (&ys)[4], float (&ws)[4]) const;
+    Vec3f finish(const Vec3f& filtered) const;
 
     int w_ = 0, h_ = 0;
     ImageTextureOptions opt_;
-    std::vector<float> rgb_;  // processed texels (scale, invert), 3 per texel
+    RgbMipMap mip_;
 };
 
 }  // namespace tessera

@@ -16,10 +16,9 @@
 //   float|texture displacement  none  height d along the normal (a float texture, or a
 //                               constant): the shading normal becomes that of the displaced
 //                               surface, ∂p/∂u + ∂d/∂u·n + d·∂n/∂u (and the same in v), ∂d/∂u
-//                               by a finite difference over 0.0005 in u (and v) — pbrt-v4's
-//                               step for rays without differentials; Tessera has none, so
-//                               bump detail finer than ~0.001 in uv is not smoothed as pbrt's
-//                               camera-ray footprint would. A constant d keeps the d·∂n/∂u
+//                               by a finite difference over pbrt-v4's step ½(|∂u/∂x| + |∂u/∂y|)
+//                               of the hit's ray-differential footprint (0.0005 where that is
+//                               0), and the same in v. A constant d keeps the d·∂n/∂u
 //                               term (it bends normals on curved surfaces), as pbrt-v4.
 //   string normalmap  ""        an image of tangent-space normals 2·rgb − 1 in the frame
 //                               (∂p/∂u, n × ∂p/∂u, n), read linearly (8-bit: code/255),
@@ -126,16 +125,16 @@
 // Values are spectrum|rgb (spectrum textures) or float (float textures → grey spectra).
 //   "constant":      value 1
 //   "checkerboard":  integer dimension 2 (3 is unsupported); tex1 1, tex2 0 (values or
-//                    "texture" names): tex1 where ⌊s⌋ + ⌊t⌋ is even. Point-sampled (no ray
-//                    differentials, so edges are not box-filtered as in pbrt-v4).
+//                    "texture" names): tex1 where ⌊s⌋ + ⌊t⌋ is even, filtered over the hit's
+//                    ray-differential footprint as pbrt-v4 (textures.h).
 //   "imagemap":      string filename (required; relative to the directory of the scene file
 //                    that holds it; any format OpenImageIO reads)
 //                    string encoding "sRGB" | "linear" | "gamma G": decodes 8/16-bit files
 //                                    (default sRGB); float files (EXR, HDR) are linear
 //                    string wrap "repeat" | "clamp" | "black"
-//                    string filter "bilinear" | "point"; "trilinear" and "ewa" are accepted and
-//                                  filter bilinearly (no ray differentials → no mip level)
-//                    float maxanisotropy 8 (accepted, unused for the same reason)
+//                    string filter "bilinear" | "point" | "trilinear" | "ewa": pbrt-v4's MIP
+//                                  filters over the ray-differential footprint (mipmap.h)
+//                    float maxanisotropy 8 (EWA's bound on the ellipse's eccentricity, ≥ 1)
 //                    float scale 1; bool invert false (rgb → max(0, 1 − scale·rgb))
 //                    uv (0, 0) is the image's bottom-left corner (pbrt-v4 flips t). RGB texels
 //                    become sigmoid spectra through a quantised palette: see textures.h.
@@ -445,13 +444,14 @@ SpectrumTexturePtr make_imagemap(const TextureEntity& tex, SpectrumType type) {
         p.fail(*p.find("wrap"), "unknown wrap \"" + wrap + "\" (expected repeat, clamp or black)");
     opt.wrap = *w;
     const std::string filter = p.get_string("filter", "bilinear");
-    if (filter == "point") {
-        opt.bilinear = false;
-    } else if (filter != "bilinear" && filter != "trilinear" && filter != "ewa") {
+    const auto f = parse_mip_filter(filter);
+    if (!f)
         p.fail(*p.find("filter"),
                "unknown filter \"" + filter + "\" (expected bilinear, point, trilinear or ewa)");
-    }
-    (void)p.get_float("maxanisotropy", 8);
+    opt.filter = *f;
+    opt.max_anisotropy = p.get_float("maxanisotropy", 8);
+    if (!(opt.max_anisotropy >= 1) || !std::isfinite(opt.max_anisotropy))
+        p.fail(*p.find("maxanisotropy"), "must be a finite number >= 1");
     opt.scale = p.get_float("scale", 1);
     opt.invert = p.get_bool("invert", false);
     opt.unbounded = type != SpectrumType::kAlbedo;
@@ -514,6 +514,7 @@ MaterialPtr with_shading_map(MaterialPtr m, const ParamDict& p, const TextureLoo
             }
             ImageTextureOptions opt;  // uv as given, repeat, bilinear, no scale
             opt.unbounded = true;
+            opt.pyramid = false;  // pbrt-v4 reads normal maps at full resolution (Bilerp)
             normal_map = std::make_shared<ImageSpectrumTexture>(img, opt);
         }
     }

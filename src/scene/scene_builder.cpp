@@ -340,17 +340,10 @@ private:
         if (cached != cache.end()) return cached->second;
         const TextureEntity& entity = desc_.textures[size_t(it->second)];
         SpectrumTexturePtr t = make_spectrum_texture(entity, lookup());
-        if (entity.tex_class == "imagemap" && !warned_no_mipmap_) {
-            // pbrt-v4 filters every image texture over the ray's footprint (a MIP level from ray
-            // differentials, even for "bilinear"); Tessera looks texels up at full resolution.
-            emit_warning(o_.warnings, entity.loc,
-                         "Texture \"" + name + "\" (imagemap): image textures are looked up at "
-                         "full resolution, without pbrt-v4's MIP-map level from ray differentials "
-                         "(\"filter\" only chooses point or bilinear): minified textures converge "
-                         "to the pixel's true average, pbrt-v4's to a slightly blurrier one "
-                         "(reported once per scene)");
-            warned_no_mipmap_ = true;
-        }
+        // pbrt-v4 filters image maps and checkerboards over the ray footprint: the
+        // integrators then carry ray differentials (integrators/footprint.h).
+        if (entity.tex_class == "imagemap" || entity.tex_class == "checkerboard")
+            settings_->camera.texture_footprints = true;
         cache[name] = t;
         return t;
     }
@@ -364,7 +357,11 @@ private:
     // --- Material "mix": string materials [a b] (two MakeNamedMaterial names; "interface" is
     // refused as in pbrt-v4); float|texture amount (0.5) — see make_mix_material.
     MaterialPtr material_ptr(MaterialEntity& m, int depth) {
-        if (m.type != "mix") return tessera::make_material(m.type, m.params, lookup(), m.loc);
+        if (m.type != "mix") {
+            // pbrt-v4's bump mapping steps by the footprint (materials/bump.h).
+            if (m.params.has("displacement")) settings_->camera.texture_footprints = true;
+            return tessera::make_material(m.type, m.params, lookup(), m.loc);
+        }
         const Param* names = m.params.find("materials");
         if (!names)
             throw SceneError(m.loc, "Material \"mix\": \"string materials\" (two named materials) is required");
@@ -736,7 +733,6 @@ private:
     std::vector<const Material*> materials_;
     std::map<std::string, const Medium*> media_;
     std::map<std::string, SpectrumTexturePtr> textures_, float_textures_;
-    bool warned_no_mipmap_ = false;  // the one full-resolution texture warning per scene
 };
 
 }  // namespace
@@ -745,10 +741,11 @@ BuiltScene build_scene(SceneDesc& desc, const BuildOptions& options) {
     return Builder(desc, options).build();
 }
 
-void finish_scene(BuiltScene& built, int width, int height) {
+void finish_scene(BuiltScene& built, int width, int height, uint64_t spp) {
     CameraParams cp = built.settings.camera;
     cp.xres = width;
     cp.yres = height;
+    cp.samples_per_pixel = spp;
     built.scene->set_camera(cp);
     built.scene->commit();
 }

@@ -58,7 +58,9 @@ struct BuiltScene {
 /// Builds geometry, materials, lights; the camera is set up for settings' resolution, which the
 /// caller may change before calling finish_camera. Throws SceneError.
 BuiltScene build_scene(SceneDesc& desc, const BuildOptions& options);
-/// Creates the camera for the final resolution and commits the scene (BVH build).
-void finish_scene(BuiltScene& built, int width, int height);
+/// Creates the camera for the final resolution and the render's samples per pixel (0:
+/// unlimited; it scales the ray differentials of texture footprints as pbrt-v4's
+/// max(1/8, 1/√spp)) and commits the scene (BVH build).
+void finish_scene(BuiltScene& built, int width, int height, uint64_t spp = 1);
 
 }  // namespace tessera

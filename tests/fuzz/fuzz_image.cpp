@@ -43,7 +43,7 @@ int fuzz_image(const uint8_t* data, size_t size) {
             fail("image: read an image whose texels do not match its size");
         ImageTextureOptions opt;
         opt.wrap = WrapMode((data[0] >> 5) % 3);
-        opt.bilinear = (data[0] >> 7) != 0;
+        opt.filter = (data[0] >> 7) != 0 ? MipFilter::kBilinear : MipFilter::kPoint;
         const ImageSpectrumTexture tex(img, opt);
         const SampledWavelengths wl = SampledWavelengths::sample_visible(0.5f);
         for (float u : {-1.5f, 0.0f, 0.3f, 1.0f, 7.25f}) {

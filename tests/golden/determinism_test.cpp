@@ -1,7 +1,8 @@
 // The determinism claim on real scenes: the film is bitwise identical across thread counts, tile
 // sizes, tile multipliers, both samplers, both render-queue kinds and repeated runs; crops and
 // single pixels reproduce the full render's pixels; sample ranges merge exactly; constant scenes
-// read back exactly constant; alpha cut-outs decide alike whatever the threads and tiles.
+// read back exactly constant; alpha cut-outs decide alike whatever the threads and tiles, and
+// so do texture footprints (ray differentials).
 #include <gtest/gtest.h>
 
 #include "film/exr_io.h"
@@ -186,4 +187,20 @@ TEST(Determinism, AlphaCutoutsIndependentOfThreadsAndTiles) {
         EXPECT_EQ(film_hash_hex(*r.film), ref_hash) << threads << " threads, tile " << tile;
         EXPECT_EQ(r.film->accum().data(), ref.film->accum().data());
     }
+}
+
+TEST(Determinism, TextureFootprintsIndependentOfThreadsTilesAndCrops) {
+    // MIP-mapped image textures seen directly, in a mirror and through glass (ray differentials
+    // bent by specular bounces, the camera's approximation after diffuse ones), a filtered
+    // checkerboard and a footprint-stepped bump map: one film whatever the threads, tiles,
+    // multiplier and sampler, and a crop that holds the full render's sums.
+    RenderCommandOptions o;
+    o.scene = source_path("tests/golden/scenes/mip-textures.pbrt");
+    o.spp = 3;
+    o.seed = 9;
+    o.spectrum = "s8v";
+    const RenderRun ref = expect_one_film(
+        o, {1, 32, 1.5, "tiled"}, {{2, 32, 1.5, "tiled"}, {2, 8, 1.0, "tiled"}, {2, 4, 3.0, "stochastic"}});
+    o.crop = "5,7,29,23";
+    expect_region_matches(*render(with_sampler(o, {2, 8, 1.5, "tiled"})).film, *ref.film);
 }

@@ -210,7 +210,7 @@ TEST(MaterialsTexture, ImagemapBilinearLookup) {
     EXPECT_NEAR(t.rgb({0.5f, 0.5f}).x, 0.25f, 1e-6f);
     // Point filtering takes the texel under the point.
     ImageTextureOptions point;
-    point.bilinear = false;
+    point.filter = MipFilter::kPoint;
     EXPECT_NEAR(value_at(ImageSpectrumTexture(img, point), 0.45f, 0.55f), 0.1f, 1e-5f);
 }
 
@@ -291,16 +291,17 @@ TEST(MaterialsTexture, ImagemapColourTexelsBecomeMatchingSpectra) {
 
 TEST(MaterialsTexture, ImagemapManyColoursEachMatchTheirRgb) {
     // Every texel colour goes through the RGB → spectrum table (no palette, no quantisation).
+    // A power-of-2 size: pbrt-v4 resamples other sizes up, so their texels are not the file's.
     RgbImage img;
-    img.width = img.height = 100;
+    img.width = img.height = 128;
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u01(0.0f, 1.0f);
-    for (int i = 0; i < 3 * 100 * 100; ++i) img.rgb.push_back(u01(rng));
+    for (int i = 0; i < 3 * 128 * 128; ++i) img.rgb.push_back(u01(rng));
     const ImageSpectrumTexture t(img, {});
     for (int k = 0; k < 20; ++k) {
         const int x = k * 5, y = (k * 37) % 100;
         const Vec3f want = img.texel(x, y);
-        const float u = (x + 0.5f) / 100, v = 1 - (y + 0.5f) / 100;
+        const float u = (x + 0.5f) / 128, v = 1 - (y + 0.5f) / 128;
         const Vec3d got = reflectance_rgb(t, u, v);
         for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 5e-3) << k << " " << c;
     }

@@ -38,33 +38,36 @@ void write_grey_pfm(const fs::path& p) {
 
 }  // namespace
 
-TEST(SceneBuilder, FullResolutionTextureLookupIsReportedOncePerScene) {
-    // pbrt-v4 filters image textures over the ray footprint (MIP level from ray differentials);
-    // Tessera does not, and a scene that uses image textures must say so, once, where the first
-    // one is declared, naming the texture.
+TEST(SceneBuilder, FilteringTexturesTurnOnFootprintsSilently) {
+    // pbrt-v4 filters image textures and checkerboards over the ray footprint, and steps bump
+    // maps by it; Tessera does too (integrators/footprint.h), so such scenes ask the camera for
+    // ray differentials and print no warning about texture filtering. Other scenes do not.
     const fs::path dir = fs::temp_directory_path() / ("tessera_builder_" + std::to_string(getpid()));
     fs::create_directories(dir);
     write_grey_pfm(dir / "grey.pfm");
-    const std::string scene =
-        "WorldBegin\n"
+    const auto footprints = [&](const std::string& world, std::vector<std::string>* warnings) {
+        auto sink = [&](const std::string& w) { warnings->push_back(w); };
+        SceneDesc d = parse_scene_string("WorldBegin\n" + world, (dir / "t.pbrt").string(), {sink});
+        BuildOptions o;
+        o.warnings = sink;
+        return build_scene(d, o).settings.camera.texture_footprints;
+    };
+    std::vector<std::string> w;
+    EXPECT_TRUE(footprints(
         "Texture \"a\" \"spectrum\" \"imagemap\" \"string filename\" \"grey.pfm\"\n"
-        "Texture \"b\" \"float\" \"imagemap\" \"string filename\" \"grey.pfm\" \"string filter\" \"trilinear\"\n"
-        "Material \"diffuse\" \"texture reflectance\" \"a\"\n"
-        "Shape \"sphere\"\n"
-        "Material \"conductor\" \"texture roughness\" \"b\"\n"
-        "Shape \"sphere\"\n";
-    const std::vector<std::string> w = build_warnings(dir, scene);
-    int mip = 0;
+        "Texture \"b\" \"float\" \"imagemap\" \"string filename\" \"grey.pfm\" \"string filter\" \"ewa\"\n"
+        "Material \"diffuse\" \"texture reflectance\" \"a\"\nShape \"sphere\"\n"
+        "Material \"conductor\" \"texture roughness\" \"b\"\nShape \"sphere\"\n", &w));
     for (const std::string& s : w) {
-        if (s.find("MIP-map") == std::string::npos) continue;
-        ++mip;
-        EXPECT_NE(s.find("t.pbrt:2:"), std::string::npos) << s;
-        EXPECT_NE(s.find("Texture \"a\""), std::string::npos) << s;
+        EXPECT_EQ(s.find("MIP"), std::string::npos) << s;
+        EXPECT_EQ(s.find("full resolution"), std::string::npos) << s;
     }
-    EXPECT_EQ(mip, 1);
-    // A scene without image textures stays silent about it.
-    for (const std::string& s : build_warnings(dir, "WorldBegin\nShape \"sphere\"\n"))
-        EXPECT_EQ(s.find("MIP-map"), std::string::npos) << s;
+    EXPECT_TRUE(footprints("Texture \"c\" \"spectrum\" \"checkerboard\"\n"
+                           "Material \"diffuse\" \"texture reflectance\" \"c\"\nShape \"sphere\"\n", &w));
+    EXPECT_TRUE(footprints("Material \"diffuse\" \"float displacement\" 0.1\nShape \"sphere\"\n", &w));
+    EXPECT_FALSE(footprints("Texture \"k\" \"spectrum\" \"constant\"\n"
+                            "Material \"diffuse\" \"texture reflectance\" \"k\"\nShape \"sphere\"\n", &w));
+    EXPECT_FALSE(footprints("Shape \"sphere\"\n", &w));
     fs::remove_all(dir);
 }
 
