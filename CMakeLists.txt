@@ -15,8 +15,11 @@ set(TESSERA_SANITIZE "" CACHE STRING "Sanitizer build: address, thread, undefine
 
 # Warnings and sanitizers live on one INTERFACE target that every Tessera target links.
 add_library(tessera_options INTERFACE)
+# -ffp-contract=off: a*b+c is never fused behind our back (GCC fuses by default in C++ wherever
+# the target has FMA: -march=native, or a function with target("fma")), so every build computes
+# the same floats; FMAs are written out where they are meant (std::fma).
 target_compile_options(tessera_options INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter
-    -fno-math-errno)
+    -fno-math-errno -ffp-contract=off)
 # The Sanitize build type (scripts/setup.sh's default with TESSERA_SANITIZE): -O1 -g1. Line tables
 # are all a sanitizer report needs, and they compile fast: ASan+UBSan of scene_builder.cpp takes
 # 35 s of CPU at RelWithDebInfo's -O2 -g and 14.5 s at -O1 -g1 (gcc 12, measured), and the
@@ -28,8 +31,8 @@ if(TESSERA_SANITIZE)
     target_link_options(tessera_options INTERFACE -fsanitize=${TESSERA_SANITIZE})
 endif()
 # Speed options (issue 13; README "Benchmarks"): both off by default, so the default build is
-# portable and renders the recorded reference hashes. The build is ISO C++ (no GNU extensions), so
-# GCC does not contract a*b+c into FMAs even with -march=native.
+# portable. With -ffp-contract=off (above) a native build computes the same floats as the
+# portable one; only the instructions differ.
 option(TESSERA_NATIVE "Tune for the build machine's CPU (-march=native), as pbrt-v4 builds by default" OFF)
 if(TESSERA_NATIVE)
     target_compile_options(tessera_options INTERFACE -march=native)

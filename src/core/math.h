@@ -96,6 +96,14 @@ inline float sqr(float x) { return x * x; }
 inline double sqr(double x) { return x * x; }
 inline float lerp(float t, float a, float b) { return (1 - t) * a + t * b; }
 
+/// std::lround(x) for x ≥ 0 (halves away from zero), without the libm call: truncation is exact,
+/// and so is x − trunc(x) (Sterbenz for x ≥ 1, x itself below 1). The 1 nm spectral tables read
+/// at lround(λ) use it on every lookup.
+inline long lround_nonnegative(float x) {
+    const long i = long(x);
+    return x - float(i) >= 0.5f ? i + 1 : i;
+}
+
 struct Ray {
     Vec3f o, d;
     float tmin = 0.0f, tmax = kInfinity;

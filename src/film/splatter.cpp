@@ -70,17 +70,24 @@ void Splatter::splat(const FilmSample& s, AccumBuffer& buf) const {
             nzv[nnz++] = v[c];
         }
 
+    // The adds of AccumBuffer::add, with the row pointer and the overflow count kept in locals
+    // (through buf, the compiler must assume each int64 store may change them).
+    const size_t channels = size_t(buf.channels());
+    uint64_t overflows = 0;
     for (int j = iy0; j <= iy1; ++j) {
         const float wy = table_.splat_weight_1d(float(j) + 0.5f - s.py);
         if (wy == 0) continue;
-        for (int i = ix0; i <= ix1; ++i) {
+        int64_t* px = buf.pixel(ix0, j);
+        for (int i = ix0; i <= ix1; ++i, px += channels) {
             // Product of two floats is exact in double, so w is the same on every machine.
             const double w = double(wx[i - ix0]) * double(wy);
             if (w == 0) continue;
-            for (int k = 0; k < nnz; ++k) buf.add(i, j, nzc[k], w * nzv[k]);
-            buf.add(i, j, wc, w);
+            for (int k = 0; k < nnz; ++k)
+                fixed_add(px[nzc[k]], to_fixed(w * nzv[k], overflows), overflows);
+            fixed_add(px[wc], to_fixed(w, overflows), overflows);
         }
     }
+    if (overflows) buf.add_overflows(overflows);
 }
 
 }  // namespace tessera

@@ -109,7 +109,7 @@ void TriangleMesh::normal_derivatives(uint32_t tri, Vec3f& dndu, Vec3f& dndv) co
     dndv = (dn2 * duv02.x - dn1 * duv12.x) / det;
 }
 
-SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
+SurfacePoint TriangleMesh::point_at(uint32_t tri, float b1, float b2) const {
     const uint32_t i0 = indices[3 * tri], i1 = indices[3 * tri + 1], i2 = indices[3 * tri + 2];
     const float b0 = 1 - b1 - b2;
     SurfacePoint sp;
@@ -122,7 +122,6 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
         ng = face_forward(ng, ns);
         sp.ns = ns;
         sp.tangents = ShadingTangents::kProjected;
-        normal_derivatives(tri, sp.dndu, sp.dndv);
     } else {
         if (flip_normals) ng = -ng;
         sp.ns = ng;
@@ -133,6 +132,12 @@ SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
     } else {
         sp.uv = {b1 + b2, b2};  // pbrt-v4's default uvs (0,0), (1,0), (1,1)
     }
+    return sp;
+}
+
+SurfacePoint TriangleMesh::surface_at(uint32_t tri, float b1, float b2) const {
+    SurfacePoint sp = point_at(tri, b1, b2);
+    if (!n.empty()) normal_derivatives(tri, sp.dndu, sp.dndv);
     triangle_derivatives(tri, sp.dpdu, sp.dpdv);
     return sp;
 }
@@ -141,7 +146,7 @@ ShapeSample TriangleShape::sample_area(float u0, float u1) const {
     const float su = std::sqrt(u0);
     const float b1 = 1 - su, b2 = u1 * su;
     ShapeSample s;
-    s.sp = mesh_->surface_at(tri_, b1, b2);
+    s.sp = mesh_->point_at(tri_, b1, b2);  // a light sample needs no derivatives
     s.pdf = 1 / area();
     return s;
 }

@@ -23,6 +23,9 @@ struct TriangleMesh {
     size_t triangle_count() const { return indices.size() / 3; }
     /// Surface data at barycentrics (b1, b2) of triangle `tri` (Embree's u, v).
     SurfacePoint surface_at(uint32_t tri, float b1, float b2) const;
+    /// surface_at without the derivatives (∂p/∂u, ∂p/∂v, ∂n/∂u, ∂n/∂v stay zero): p, the normals
+    /// and uv, bit for bit as surface_at has them. What a light sample needs.
+    SurfacePoint point_at(uint32_t tri, float b1, float b2) const;
     float triangle_area(uint32_t tri) const;
     /// ∂p/∂u and ∂p/∂v of triangle `tri` as pbrt-v4 computes them: from the vertex uv, or from
     /// pbrt's default uv (0,0), (1,0), (1,1) (which gives p1 − p0, p2 − p1) when the mesh has
@@ -44,14 +47,18 @@ TriangleMesh make_triangle_mesh(const Transform& object_to_world, bool reverse_o
 
 class TriangleShape final : public Shape {
 public:
-    TriangleShape(const TriangleMesh* mesh, uint32_t tri) : mesh_(mesh), tri_(tri) {}
-    float area() const override { return mesh_->triangle_area(tri_); }
+    /// The mesh's vertices must not change afterwards (the area is computed here, once: every
+    /// light sample and emitter hit divides by it).
+    TriangleShape(const TriangleMesh* mesh, uint32_t tri)
+        : mesh_(mesh), tri_(tri), area_(mesh->triangle_area(tri)) {}
+    float area() const override { return area_; }
     /// Uniform in area (square-root parameterisation); pdf = 1/area.
     ShapeSample sample_area(float u0, float u1) const override;
 
 private:
     const TriangleMesh* mesh_;
     uint32_t tri_;
+    float area_;
 };
 
 }  // namespace tessera

@@ -160,7 +160,7 @@ Vec3d cie_xyz_bar(double lambda) {
 
 Vec3f cie_xyz_bar_rounded(float lambda) {
     if (!(lambda >= kCmfMin - 0.5f && lambda < kCmfMax + 0.5f)) return {};
-    const long i = std::lround(lambda) - kCmfMin;
+    const long i = lround_nonnegative(lambda) - kCmfMin;
     if (i < 0 || i >= kCmfCount) return {};
     return Vec3f(cmf_row(int(i)));
 }

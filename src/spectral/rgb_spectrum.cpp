@@ -45,6 +45,45 @@ float SigmoidPolynomialSpectrum::eval(float lambda) const {
     return illum_ ? v * illum_->eval(lambda) : v;
 }
 
+namespace {
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same ρ(λ) with the CPU's FMA instruction where it has one (every CPU with AVX2, which is
+// what Embree's kernels are capped at): an FMA instruction and detail::fma_float both round
+// a·b + c once, correctly, so the values are the same bits; this is only faster (the sigmoid
+// spectra are evaluated at every hit, twice per bounce for a diffuse surface).
+__attribute__((target("fma"))) void sigmoid_sample_fma(const SigmoidPolynomial& p, float scale,
+                                                       const SampledWavelengths& wl,
+                                                       SampledSpectrum& r) {
+    for (int i = 0; i < kSpectrumSamples; ++i) {
+        const float l = wl.lambda[i];
+        const float x = std::fma(l, std::fma(l, p.c0, p.c1), p.c2);
+        const float s = std::isinf(x) ? (x > 0 ? 1.0f : 0.0f)
+                                      : 0.5f + x / (2 * std::sqrt(std::fma(x, x, 1.0f)));
+        r[i] = scale * s;
+    }
+}
+// __builtin_cpu_init first: this initialiser may run before libgcc's own constructor.
+const bool kCpuHasFma = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("fma") != 0;
+}();
+#endif
+
+}  // namespace
+
+SampledSpectrum SigmoidPolynomialSpectrum::sample(const SampledWavelengths& wl) const {
+    SampledSpectrum r;
+#if defined(__x86_64__) && defined(__GNUC__)
+    if (kCpuHasFma)
+        sigmoid_sample_fma(p_, scale_, wl, r);
+    else
+#endif
+        for (int i = 0; i < kSpectrumSamples; ++i) r[i] = scale_ * p_(wl.lambda[i]);
+    if (illum_) r *= illum_->sample(wl);
+    return r;
+}
+
 float SigmoidPolynomialSpectrum::max_value() const {
     const float v = scale_ * p_.max_value();
     return illum_ ? v * illum_->max_value() : v;

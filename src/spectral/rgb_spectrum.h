@@ -20,6 +20,7 @@ class SigmoidPolynomialSpectrum final : public Spectrum {
                                        SpectrumPtr illuminant = nullptr)
         : p_(p), scale_(scale), illum_(std::move(illuminant)) {}
     float eval(float lambda) const override;
+    SampledSpectrum sample(const SampledWavelengths& wl) const override;
     float max_value() const override;
     const SigmoidPolynomial& polynomial() const { return p_; }
     float scale() const { return scale_; }

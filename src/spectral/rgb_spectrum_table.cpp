@@ -46,27 +46,8 @@ namespace {
 constexpr int kRes = RgbToSpectrumTable::kRes;
 constexpr std::size_t kHeaderBytes = 16;
 
-// a·b + c rounded once to float, without an FMA instruction: a·b is exact in double, and the
-// double sum rounded to odd, then to float, is the correctly rounded result (Boldo & Melquiond,
-// "Emulation of FMA and correctly rounded sums", 2008); the error term is Knuth's TwoSum. Equal
-// to std::fma(a, b, c) for all finite inputs and results, and cheap enough per lookup.
-inline float fma_float(float a, float b, float c) {
-    const double p = double(a) * double(b), dc = double(c);
-    double s = p + dc;
-    const double v = s - p;
-    const double err = (p - (s - v)) + (dc - v);
-    if (err != 0 && std::isfinite(s)) {
-        auto bits = std::bit_cast<std::uint64_t>(s);
-        if ((bits & 1) == 0) {  // even: one ulp towards the exact sum makes it odd
-            bits = (err > 0) == (s > 0) ? bits + 1 : bits - 1;
-            s = std::bit_cast<double>(bits);
-        }
-    }
-    return float(s);
-}
-
 // pbrt-v4's Lerp as its default build computes it: (1 − t)·a + t·b with the first product fused.
-inline float lerp_fused(float t, float a, float b) { return fma_float(1 - t, a, t * b); }
+inline float lerp_fused(float t, float a, float b) { return detail::fma_float(1 - t, a, t * b); }
 
 // Checks the generator's header and the size; returns the float data after the header.
 const float* checked_payload(const unsigned char* begin, const unsigned char* end,
@@ -143,19 +124,6 @@ SigmoidPolynomial RgbToSpectrumTable::operator()(const Vec3f& rgb) const {
                           lerp_fused(dy, lerp_fused(dx, at(0, 0, 1, i), at(1, 0, 1, i)),
                                      lerp_fused(dx, at(0, 1, 1, i), at(1, 1, 1, i))));
     return {c[0], c[1], c[2]};
-}
-
-namespace {
-
-inline float sigmoid(float x) {
-    if (std::isinf(x)) return x > 0 ? 1.0f : 0.0f;
-    return 0.5f + x / (2 * std::sqrt(fma_float(x, x, 1.0f)));
-}
-
-}  // namespace
-
-float SigmoidPolynomial::operator()(float lambda) const {
-    return sigmoid(fma_float(lambda, fma_float(lambda, c0, c1), c2));
 }
 
 float SigmoidPolynomial::max_value() const {

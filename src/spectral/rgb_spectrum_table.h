@@ -4,11 +4,40 @@
 // default build, so coefficients and spectra equal pbrt-v4's bit for bit on the test grid.
 #pragma once
 
+#include <bit>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 #include "core/math.h"
 
 namespace tessera {
+
+namespace detail {
+// a·b + c rounded once to float, without an FMA instruction: a·b is exact in double, and the
+// double sum rounded to odd, then to float, is the correctly rounded result (Boldo & Melquiond,
+// "Emulation of FMA and correctly rounded sums", 2008); the error term is Knuth's TwoSum. Equal
+// to std::fma(a, b, c) for all finite inputs and results, and cheap enough per lookup.
+inline float fma_float(float a, float b, float c) {
+    const double p = double(a) * double(b), dc = double(c);
+    double s = p + dc;
+    const double v = s - p;
+    const double err = (p - (s - v)) + (dc - v);
+    if (err != 0 && std::isfinite(s)) {
+        auto bits = std::bit_cast<std::uint64_t>(s);
+        if ((bits & 1) == 0) {  // even: one ulp towards the exact sum makes it odd
+            bits = (err > 0) == (s > 0) ? bits + 1 : bits - 1;
+            s = std::bit_cast<double>(bits);
+        }
+    }
+    return float(s);
+}
+
+inline float sigmoid(float x) {
+    if (std::isinf(x)) return x > 0 ? 1.0f : 0.0f;
+    return 0.5f + x / (2 * std::sqrt(fma_float(x, x, 1.0f)));
+}
+}  // namespace detail
 
 /// ρ(λ) = s(c0 λ² + c1 λ + c2), λ in nm, s(x) = ½ + x / (2√(1+x²)) (pbrt-v4's
 /// RGBSigmoidPolynomial). Plain value; ±∞ in c2 (black and white greys) gives exactly 0 / 1.
@@ -16,7 +45,9 @@ struct SigmoidPolynomial {
     float c0 = 0, c1 = 0, c2 = 0;
     /// ρ(λ) ∈ [0, 1] in float as pbrt-v4: x = fma(λ, fma(λ, c0, c1), c2), √(fma(x, x, 1)).
     /// Thread-safe, no allocation.
-    float operator()(float lambda) const;
+    float operator()(float lambda) const {  // inline: evaluated per wavelength at every hit
+        return detail::sigmoid(detail::fma_float(lambda, detail::fma_float(lambda, c0, c1), c2));
+    }
     /// max ρ over [360, 830] nm: the larger end value, or the vertex when it lies inside.
     float max_value() const;
 };

@@ -74,7 +74,7 @@ DenselySampledSpectrum::DenselySampledSpectrum(const Spectrum& s, float scale) :
 
 float DenselySampledSpectrum::eval(float lambda) const {
     if (!(lambda >= kDenseMin - 0.5f && lambda < kDenseMax + 0.5f)) return 0.0f;
-    const long i = std::lround(lambda) - kDenseMin;
+    const long i = lround_nonnegative(lambda) - kDenseMin;
     if (i < 0 || i >= kDenseCount) return 0.0f;
     return v_[size_t(i)];
 }

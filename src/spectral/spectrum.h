@@ -19,7 +19,9 @@ public:
     virtual float eval(float lambda) const = 0;
     /// An upper bound of eval over [kLambdaMin, kLambdaMax].
     virtual float max_value() const = 0;
-    SampledSpectrum sample(const SampledWavelengths& wl) const {
+    /// eval at each of the path's wavelengths (virtual, so a spectrum evaluated at every hit
+    /// can do it in one call; an override must give exactly eval's values).
+    virtual SampledSpectrum sample(const SampledWavelengths& wl) const {
         SampledSpectrum r;
         for (int i = 0; i < kSpectrumSamples; ++i) r[i] = eval(wl.lambda[i]);
         return r;
