@@ -14,6 +14,17 @@ bool full_derivatives(const ProjectiveCamera& camera, const Material* m) {
     return camera.texture_footprints() || (m && m->maps_shading());
 }
 
+/// A triangle hit's surface point with the derivatives its shading reads: all of them for bump
+/// maps and footprints, ∂p/∂u and ∂p/∂v for a material whose frame uses the tangent, none for a
+/// Lambertian surface (the other values are surface_at's, bit for bit).
+SurfacePoint mesh_hit(const TriangleMesh& mesh, uint32_t tri, float b1, float b2, bool full,
+                      const Material* m) {
+    if (full) return mesh.surface_at(tri, b1, b2);
+    SurfacePoint sp = mesh.point_at(tri, b1, b2);
+    if (!m || m->uses_tangents()) mesh.triangle_derivatives(tri, sp.dpdu, sp.dpdv);
+    return sp;
+}
+
 }  // namespace
 
 void Scene::add_mesh(TriangleMesh mesh, const Material* material, SpectrumPtr emission,
@@ -201,7 +212,8 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.media = g.media;
         SurfacePoint sp;
         if (g.mesh) {
-            sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
+            sp = mesh_hit(*g.mesh, rh.prim_id, rh.u, rh.v, full_derivatives(*camera_, g.material),
+                          g.material);
         } else {
             const Vec3f o = inst.instance_from_world.point(ray.o);
             const Vec3f d = inst.instance_from_world.vector(ray.d);
@@ -233,7 +245,8 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit) const {
         hit.sp = g.curves->surface_at(rh.prim_id, rh.u, rh.v, ray.o, ray.d, rh.t);
         hit.light = nullptr;
     } else if (g.mesh) {
-        hit.sp = g.mesh->surface_at(rh.prim_id, rh.u, rh.v);
+        hit.sp = mesh_hit(*g.mesh, rh.prim_id, rh.u, rh.v, full_derivatives(*camera_, g.material),
+                          g.material);
         hit.light = g.lights.empty() ? nullptr : g.lights[rh.prim_id];
     } else {
         hit.sp = full_derivatives(*camera_, g.material)

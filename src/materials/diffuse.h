@@ -19,6 +19,7 @@ public:
                 SampledWavelengths& wl, BsdfSample& out) const override;
     SampledSpectrum albedo(const SurfacePoint& sp, const SampledWavelengths& wl) const override;
     std::string name() const override { return "diffuse"; }
+    bool uses_tangents() const override { return false; }  // frame from the normal alone
 
 private:
     SpectrumTexturePtr r_;

@@ -38,6 +38,9 @@ public:
     /// False when shading_point is the identity everywhere (no bump or normal map): callers may
     /// skip it, and hits need no dpdv, dndu, dndv.
     virtual bool maps_shading() const { return false; }
+    /// False when f, pdf, sample and albedo never read sp.dpdu (the shading frame's tangent; a
+    /// Lambertian lobe only needs the normal): triangle hits then skip the ∂p/∂u solve.
+    virtual bool uses_tangents() const { return true; }
     /// f(wo, wi), W·sr⁻¹ per W, no cosine. Delta lobes contribute 0 here.
     virtual SampledSpectrum f(const SurfacePoint& sp, const Vec3f& wo, const Vec3f& wi,
                               const SampledWavelengths& wl) const = 0;
