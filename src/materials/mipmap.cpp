@@ -175,7 +175,7 @@ std::vector<ResampleWeight> resample_weights(int old_res, int new_res) {
 float ewa_weight(int index) { return ewa_lut()[size_t(std::clamp(index, 0, kEwaLutSize - 1))]; }
 
 RgbMipMap::RgbMipMap(int width, int height, const std::vector<float>& rgb, WrapMode wrap,
-                     bool pyramid)
+                     bool pyramid, const std::function<float(float)>& store)
     : wrap_(wrap) {
     if (width <= 0 || height <= 0 || rgb.size() != size_t(width) * size_t(height) * 3)
         throw std::invalid_argument("RgbMipMap: malformed image");
@@ -190,6 +190,9 @@ RgbMipMap::RgbMipMap(int width, int height, const std::vector<float>& rgb, WrapM
     levels_.reserve(size_t(n));
     levels_.push_back(std::move(image));
     for (int i = 1; i < n; ++i) levels_.push_back(downsample(levels_.back()));
+    if (store)
+        for (MipLevel& l : levels_)
+            for (float& v : l.rgb) v = store(v);
 }
 
 Vec3f RgbMipMap::texel(int level, int x, int y) const {

@@ -3,6 +3,7 @@
 // over a texture-space footprint (point, bilinear, trilinear or EWA, pbrt-v4's FilterFunction).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,9 +44,11 @@ class RgbMipMap {
 public:
     /// Builds the pyramid from a w×h image (3 floats per texel): pbrt-v4's GeneratePyramid;
     /// `pyramid` false keeps the image alone as level 0 (lookups that never leave level 0).
+    /// `store`, when given, is applied to every texel of every level once all are computed
+    /// from the unrounded ones (pbrt-v4 stores its levels in the file's pixel format).
     /// Throws std::invalid_argument on an empty or malformed image.
     RgbMipMap(int width, int height, const std::vector<float>& rgb, WrapMode wrap,
-              bool pyramid = true);
+              bool pyramid = true, const std::function<float(float)>& store = {});
 
     int levels() const { return int(levels_.size()); }
     const MipLevel& level(int i) const { return levels_[size_t(i)]; }

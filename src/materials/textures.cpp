@@ -94,6 +94,30 @@ float ColorEncoding::to_linear(float v) const {
     return v;
 }
 
+float ColorEncoding::quantize8(float v) const {
+    float code = 0;  // pbrt-v4's uint8 code, as a float
+    switch (kind) {
+        case Kind::kSrgb:
+            if (v <= 0) code = 0;
+            else if (v >= 1) code = 255;
+            else {
+                const float e = v <= 0.0031308f ? 12.92f * v
+                                                : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+                code = std::clamp(std::round(255 * e), 0.0f, 255.0f);
+            }
+            break;
+        case Kind::kLinear:
+            code = std::floor(std::clamp(v * 255 + 0.5f, 0.0f, 255.0f));
+            break;
+        case Kind::kGamma: {
+            const int i = int(std::clamp(v * 1023, 0.0f, 1023.0f));
+            code = std::floor(std::clamp(255 * std::pow(float(i) / 1023, 1 / gamma) + 0.5f, 0.0f, 255.0f));
+            break;
+        }
+    }
+    return to_linear(code / 255);
+}
+
 RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) {
     oiio::OiioImage spec;
     std::string err;
@@ -125,6 +149,12 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
     RgbImage img;
     img.width = spec.width;
     img.height = spec.height;
+    img.encoding = encoding;
+    img.eight_bit = decode;
+    for (size_t i = 0; i < px.size() && img.eight_bit; ++i) {
+        const float c = px[i] * 255;
+        if (i % size_t(nc) < used && std::abs(c - std::round(c)) > 1e-3f) img.eight_bit = false;
+    }
     img.rgb.resize(size_t(img.width) * size_t(img.height) * 3);
     for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i) {
         const float* p = &px[i * size_t(nc)];
@@ -138,7 +168,11 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
 
 ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& opt)
     : w_(image.width), h_(image.height), opt_(opt),
-      mip_(image.width, image.height, image.rgb, opt.wrap, opt.pyramid) {}
+      mip_(image.width, image.height, image.rgb, opt.wrap, opt.pyramid,
+           image.eight_bit ? std::function<float(float)>([enc = image.encoding](float v) {
+               return enc.quantize8(v);
+           })
+                           : std::function<float(float)>()) {}
 
 Vec3f ImageSpectrumTexture::finish(const Vec3f& f) const {
     Vec3f v = f * opt_.scale;

@@ -87,19 +87,29 @@ struct ColorEncoding {
     static std::optional<ColorEncoding> parse(const std::string& s);
     /// v ∈ [0, 1] (the code value / max code) → linear.
     float to_linear(float v) const;
+    /// A linear value stored as an 8-bit code the way pbrt-v4's encodings store it
+    /// (ColorEncoding::FromLinear: sRGB rounds the encoded value, linear rounds v·255, gamma
+    /// goes through a 1024-entry inverse table), then decoded again.
+    float quantize8(float linear) const;
 };
 
 /// Linear RGB texels, row-major, row 0 = the top row of the file.
 struct RgbImage {
     int width = 0, height = 0;
     std::vector<float> rgb;  ///< 3 floats per texel
+    /// The file holds 8-bit codes (read_rgb_image: every value a multiple of 1/255) decoded
+    /// with `encoding`: pbrt-v4 then stores every MIP level as 8-bit codes again.
+    bool eight_bit = false;
+    ColorEncoding encoding;
     Vec3f texel(int x, int y) const {
         const float* p = &rgb[3 * (size_t(y) * size_t(width) + size_t(x))];
         return {p[0], p[1], p[2]};
     }
 };
 
-/// Reads any file OpenImageIO knows. Integer formats (8/16-bit) are decoded with `encoding`;
+/// Reads any file OpenImageIO knows. Integer formats (8/16-bit) are decoded with `encoding`
+/// (eight_bit set when every code read is a multiple of 1/255: 8-bit files, or 16-bit files of
+/// 8-bit data, whose levels pbrt-v4 keeps as half floats, a difference below 0.05 %);
 /// floating-point formats are taken as linear. One channel (or grey + alpha) becomes grey;
 /// otherwise the first three channels are R, G, B (alpha ignored). Throws std::runtime_error
 /// naming the file when it cannot be read.

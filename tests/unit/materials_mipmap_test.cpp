@@ -170,6 +170,30 @@ TEST(MipMap, EwaWeightsAndConstantImages) {
     EXPECT_EQ(cm.filter(MipFilter::kEwa, 8, 0.37f, 0.61f, 0, 0, 0, 0).x, cm.bilerp(0, 0.37f, 0.61f).x);
 }
 
+TEST(MipMap, EightBitLevelsAreStoredAsCodesAgain) {
+    // pbrt-v4 keeps each level in the file's pixel format: an 8-bit sRGB file's levels are
+    // averaged in linear, then stored as the nearest sRGB code.
+    const ColorEncoding srgb = *ColorEncoding::parse("sRGB");
+    const ColorEncoding lin = *ColorEncoding::parse("linear");
+    for (int c = 0; c < 256; ++c) {  // decoded codes are stored as themselves
+        ASSERT_EQ(srgb.quantize8(srgb.to_linear(float(c) / 255)), srgb.to_linear(float(c) / 255)) << c;
+        ASSERT_EQ(lin.quantize8(float(c) / 255), float(c) / 255) << c;
+    }
+    RgbImage img;
+    img.width = 2;
+    img.height = 1;
+    img.rgb = {srgb.to_linear(0), srgb.to_linear(0), srgb.to_linear(0), 1, 1, 1};
+    img.eight_bit = true;
+    img.encoding = srgb;
+    const ImageSpectrumTexture t(img, {});
+    // Level 1: the linear mean ½ is sRGB 0.7354 → code round(187.5…) = 188 → 0.5029.
+    const float stored = t.mipmap().texel(1, 0, 0).x;
+    EXPECT_EQ(stored, srgb.to_linear(188.0f / 255));
+    EXPECT_NEAR(stored, 0.5029f, 1e-4f);
+    img.eight_bit = false;  // a float file keeps the exact mean
+    EXPECT_EQ(ImageSpectrumTexture(img, {}).mipmap().texel(1, 0, 0).x, 0.5f);
+}
+
 TEST(MipMap, CheckerboardWeightFiltersOverTheFootprint) {
     // Zero footprint: the parity of ⌊s⌋ + ⌊t⌋ (0 → tex1, 1 → tex2).
     EXPECT_EQ(checkerboard_weight(0.5f, 0.5f, 0, 0), 0.0f);
