@@ -126,6 +126,17 @@ target_include_directories(tessera_lib PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BI
 target_compile_definitions(tessera_lib PUBLIC TESSERA_VERSION="${PROJECT_VERSION}")
 target_link_libraries(tessera_lib PUBLIC tessera_options Threads::Threads embree OpenEXR::OpenEXR
     PNG::PNG CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
+# The partial files' XXH3 checksum through libxxhash's runtime dispatch (AVX-512 / AVX2 / SSE2,
+# chosen on the running CPU; the header-only code is SSE2 without -march), where the library and
+# its x86 dispatch header are there; else the header-only code. With the add's vector clones it
+# took a 64-partial merge's CPU from ~1.3 s to ~0.45 s here (README "Scale").
+find_library(XXHASH_LIBRARY xxhash)
+find_file(XXHASH_DISPATCH_HEADER xxh_x86dispatch.h)
+if(XXHASH_LIBRARY AND XXHASH_DISPATCH_HEADER AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+    target_link_libraries(tessera_lib PRIVATE ${XXHASH_LIBRARY})
+    set_source_files_properties(src/film/partial_file.cpp PROPERTIES
+        COMPILE_DEFINITIONS TESSERA_XXH_DISPATCH=1)
+endif()
 add_dependencies(tessera_lib tessera_oiio)
 # NanoVDB (header-only, Debian's libnanovdb-dev) for the "nanovdb" medium; without it that medium
 # type is a SceneError saying this build lacks NanoVDB.

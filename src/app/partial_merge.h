@@ -1,6 +1,7 @@
-// Exact merges of partial files by path, for `tessera merge` and the Slurm merge job: the
-// partials are read by a few threads and added one by one into a single sum (memory: that sum
-// plus one file per reader), and every sample range or region is accounted for by file name.
+// Exact merges of partial files by path, for `tessera merge` and the Slurm merge job: every
+// file's header is checked first (one picture, every sample range or region once, named by file),
+// then the files are read once each, in `jobs` groups, each group added row by row into the
+// single sum while that row is in the cache (memory: the sum plus a row buffer per thread).
 #pragma once
 
 #include <cstdint>
@@ -13,7 +14,7 @@
 namespace tessera {
 
 struct PartialMergeOptions {
-    int jobs = 1;                 ///< reader threads (>= 1); the sums are added under a lock
+    int jobs = 1;                 ///< reader threads (>= 1), each adding a group of the files
     std::optional<uint64_t> spp;  ///< ranges only: the ranges must cover [0, spp) exactly
 };
 

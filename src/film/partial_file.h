@@ -17,6 +17,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +55,77 @@ void write_partial(const std::string& path, const Film& film, const PartialInfo&
 /// Reads a partial file, validating magic, version, layout, sizes, length and checksum. Throws
 /// std::runtime_error naming the path and what is wrong.
 PartialFile read_partial(const std::string& path);
+
+/// What a partial file says about itself, without its sums: `tessera merge` checks every
+/// file's header (same picture, every range or region once) before it reads any sums.
+struct PartialHeader {
+    uint32_t version = 0;
+    PartialInfo info;  ///< extra and adaptive included
+    FilmLayout layout;
+    int width = 0, height = 0;
+    IntRect region;
+    uint64_t overflows = 0;
+    std::map<std::string, std::string> metadata;
+    bool has_stats = false;     ///< an adaptive section with pixel statistics
+    uint64_t sums_offset = 0;   ///< byte offset of the first sum
+    bool hashed = true;         ///< false: read without checking the checksum (header only)
+};
+
+/// The header of a partial file, its length and its trailing sections checked, its sums
+/// skipped (and its checksum not checked: add_partial_sums does that). Throws
+/// std::runtime_error naming the path and what is wrong.
+PartialHeader read_partial_header(const std::string& path);
+
+/// The header of a partial already in memory (for the checks merge_partial_files shares).
+PartialHeader header_of(const PartialFile& p);
+
+/// One mutex per band of rows of a sum, so reader threads add different files into it at once.
+class RowLocks {
+  public:
+    explicit RowLocks(const IntRect& rect, int band = 16)
+        : y0_(rect.y0), band_(band), locks_(new std::mutex[size_t(rect.height() / band + 1)]) {}
+    std::mutex& of_row(int y) { return locks_[size_t((y - y0_) / band_)]; }
+
+  private:
+    int y0_, band_;
+    std::unique_ptr<std::mutex[]> locks_;
+};
+
+/// Adds the sums of the partials at `paths` into `into` (over each one's region, which must lie
+/// inside into's rect) row by row of the sum: each row of `into` is read and written once for
+/// all the files while it is in the cache, and each file's row is read (pread into a small
+/// buffer), passed through its checksum and added (saturating) there, under locks->of_row when
+/// given (threads adding other groups of files at once). Each file's header must still be
+/// expect[i] (read by read_partial_header). Decodes the pixel statistics into (*stats)[i] when
+/// given (sized like paths). Returns the overflows to add to the sum (the files' own and the
+/// saturations here). Throws std::runtime_error naming the path (corrupt, truncated, changed);
+/// into then holds part of the sums.
+uint64_t add_partial_sums(const std::vector<std::string>& paths,
+                          const std::vector<PartialHeader>& expect, AccumBuffer& into,
+                          RowLocks* locks, std::vector<PixelStatsBuffer>* stats);
+
+/// The first way b is another picture than a ("" when none): spectral layout, image size,
+/// region (if compare_region: ranges merge, regions do not), scene hash, seed, filter,
+/// integrator, adaptive rule; as "its X is B, that of the first is A".
+std::string partial_picture_difference(const PartialHeader& a, const PartialHeader& b,
+                                       bool compare_region);
+
+/// Throws, naming `name`, for a partial no merge takes (a render checkpoint).
+void check_mergeable(const PartialHeader& h, const std::string& name);
+
+/// The checks of a merge of sample ranges, from the headers alone, each refusal naming the
+/// file(s) by names[i]: a checkpoint, an adaptive render's partial, fewer samples than its
+/// range (interrupted), another picture than the first, two of one range (duplicate) or of
+/// overlapping ranges; with spp, samples of [0, spp) in no partial (missing) or beyond it.
+/// Returns the merged info (the first range's, spp summed, end the largest, extra empty) and
+/// the ranges sorted ("A:B,C:D") and whether they are contiguous.
+struct RangeMerge {
+    PartialInfo info;
+    std::string ranges;
+    bool contiguous = true;
+};
+RangeMerge check_range_merge(const std::vector<PartialHeader>& parts,
+                             const std::vector<std::string>& names, std::optional<uint64_t> spp);
 
 /// The metadata a merge of `merged` partials records (their ranges as "a:b,c:d", whether they are
 /// contiguous, and the merged spp/seed/scene hash/filter/integrator from out.info); the one

@@ -12,6 +12,7 @@
 #include "film/film.h"
 #include "film/partial_file.h"
 #include "film/splatter.h"
+#include "partial_test_util.h"
 #include "tessera_tables.inc"
 
 #define XXH_INLINE_ALL
@@ -279,17 +280,6 @@ void render_range(Film& film, const Splatter& sp, int a, int b) {
             }
 }
 
-PartialInfo info_for(int a, int b) {
-    PartialInfo i;
-    i.scene_hash = "abc123";
-    i.seed = 42;
-    i.filter = "gaussian:1.5";
-    i.integrator = "path";
-    i.sample_begin = a;
-    i.sample_end = b;
-    i.spp = b - a;
-    return i;
-}
 
 TEST(FilmAccum, PartialRoundTripIsExact) {
     const FilmLayout l = FilmLayout::from_preset("s8v");
