@@ -60,46 +60,52 @@ float windowed_sinc(float x, float radius, float tau) {
     return sinc(x) * sinc(x / tau);
 }
 
-/// pbrt-v4's FloatResizeUp: x pass over every source row, then the y pass, clamped to ≥ 0;
-/// texels outside the source follow the wrap mode.
-MipLevel resize_up(const MipLevel& in, int nw, int nh, WrapMode wrap) {
-    const std::vector<ResampleWeight> xw = resample_weights(in.width, nw);
-    const std::vector<ResampleWeight> yw = resample_weights(in.height, nh);
-    const auto src = [&](int x, int y, int c) {
-        if (!wrap_coords(wrap, in.width, in.height, x, y)) return 0.0f;
-        return in.rgb[3 * (size_t(y) * size_t(in.width) + size_t(x)) + size_t(c)];
-    };
-    // Rows the y pass reads: every source row index any output row names, wrapped at read.
-    int ylo = 0, yhi = in.height;
-    for (const ResampleWeight& r : yw) {
-        ylo = std::min(ylo, r.first);
-        yhi = std::max(yhi, r.first + 4);
-    }
-    const int rows = yhi - ylo;
-    std::vector<float> xbuf(size_t(rows) * size_t(nw) * 3);
-    for (int yr = 0; yr < rows; ++yr)
-        for (int x = 0; x < nw; ++x)
+/// Source index of tap j of each output texel along one axis after wrapping; −1 where the tap
+/// falls outside under kBlack.
+std::vector<std::array<int, 4>> tap_indices(const std::vector<ResampleWeight>& w, int res,
+                                            WrapMode wrap) {
+    std::vector<std::array<int, 4>> idx(w.size());
+    for (size_t i = 0; i < w.size(); ++i)
+        for (int j = 0; j < 4; ++j) {
+            int x = w[i].first + j, y = 0;
+            idx[i][size_t(j)] = wrap_coords(wrap, res, 1, x, y) ? x : -1;
+        }
+    return idx;
+}
+
+/// pbrt-v4's FloatResizeUp of a w×h image (3 floats per texel): the x pass over every source
+/// row, then the y pass, clamped at 0; taps outside the source follow the wrap mode.
+MipLevel resize_up(int w, int h, const std::vector<float>& in, int nw, int nh, WrapMode wrap) {
+    const std::vector<ResampleWeight> xw = resample_weights(w, nw), yw = resample_weights(h, nh);
+    const auto xi = tap_indices(xw, w, wrap), yi = tap_indices(yw, h, wrap);
+    std::vector<float> xbuf(size_t(h) * size_t(nw) * 3);
+    for (int y = 0; y < h; ++y) {
+        const float* row = &in[3 * size_t(y) * size_t(w)];
+        float* out = &xbuf[3 * size_t(y) * size_t(nw)];
+        for (int x = 0; x < nw; ++x) {
+            const ResampleWeight& r = xw[size_t(x)];
+            const std::array<int, 4>& t = xi[size_t(x)];
             for (int c = 0; c < 3; ++c) {
-                const ResampleWeight& r = xw[size_t(x)];
-                const int y = ylo + yr;
-                xbuf[3 * (size_t(yr) * size_t(nw) + size_t(x)) + size_t(c)] =
-                    r.w[0] * src(r.first, y, c) + r.w[1] * src(r.first + 1, y, c) +
-                    r.w[2] * src(r.first + 2, y, c) + r.w[3] * src(r.first + 3, y, c);
+                const auto at = [&](int j) { return t[size_t(j)] < 0 ? 0.0f : row[3 * t[size_t(j)] + c]; };
+                out[3 * x + c] = r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3);
             }
+        }
+    }
     MipLevel out;
     out.width = nw;
     out.height = nh;
     out.rgb.resize(size_t(nw) * size_t(nh) * 3);
     for (int y = 0; y < nh; ++y) {
         const ResampleWeight& r = yw[size_t(y)];
-        for (int x = 0; x < nw; ++x)
-            for (int c = 0; c < 3; ++c) {
-                const auto at = [&](int j) {
-                    return xbuf[3 * (size_t(r.first + j - ylo) * size_t(nw) + size_t(x)) + size_t(c)];
-                };
-                out.rgb[3 * (size_t(y) * size_t(nw) + size_t(x)) + size_t(c)] = std::max(
-                    0.0f, r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3));
-            }
+        const std::array<int, 4>& t = yi[size_t(y)];
+        const float* rows[4];
+        for (int j = 0; j < 4; ++j)
+            rows[j] = t[size_t(j)] < 0 ? nullptr : &xbuf[3 * size_t(t[size_t(j)]) * size_t(nw)];
+        float* dst = &out.rgb[3 * size_t(y) * size_t(nw)];
+        for (int k = 0; k < 3 * nw; ++k) {
+            const auto at = [&](int j) { return rows[j] ? rows[j][k] : 0.0f; };
+            dst[k] = std::max(0.0f, r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3));
+        }
     }
     return out;
 }
@@ -179,13 +185,15 @@ RgbMipMap::RgbMipMap(int width, int height, const std::vector<float>& rgb, WrapM
     : wrap_(wrap) {
     if (width <= 0 || height <= 0 || rgb.size() != size_t(width) * size_t(height) * 3)
         throw std::invalid_argument("RgbMipMap: malformed image");
-    MipLevel image{width, height, rgb};
+    MipLevel image;
+    if (pyramid && (!is_pow2(width) || !is_pow2(height)))
+        image = resize_up(width, height, rgb, round_up_pow2(width), round_up_pow2(height), wrap);
+    else
+        image = MipLevel{width, height, rgb};
     if (!pyramid) {
         levels_.push_back(std::move(image));
         return;
     }
-    if (!is_pow2(width) || !is_pow2(height))
-        image = resize_up(image, round_up_pow2(width), round_up_pow2(height), wrap);
     const int n = 1 + log2_int(std::max(image.width, image.height));
     levels_.reserve(size_t(n));
     levels_.push_back(std::move(image));
