@@ -79,6 +79,12 @@ float DenselySampledSpectrum::eval(float lambda) const {
     return v_[size_t(i)];
 }
 
+SampledSpectrum DenselySampledSpectrum::sample(const SampledWavelengths& wl) const {
+    SampledSpectrum r;  // eval per wavelength without a virtual call each (emitters: every hit)
+    for (int i = 0; i < kSpectrumSamples; ++i) r[i] = DenselySampledSpectrum::eval(wl.lambda[i]);
+    return r;
+}
+
 float DenselySampledSpectrum::max_value() const { return *std::max_element(v_.begin(), v_.end()); }
 
 double BlackbodySpectrum::planck(double lambda_nm, double t) {

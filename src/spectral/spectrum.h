@@ -69,6 +69,7 @@ class DenselySampledSpectrum final : public Spectrum {
 public:
     explicit DenselySampledSpectrum(const Spectrum& s, float scale = 1.0f);
     float eval(float lambda) const override;
+    SampledSpectrum sample(const SampledWavelengths& wl) const override;  ///< eval's values
     float max_value() const override;
 
 private:
