@@ -94,7 +94,16 @@ float ColorEncoding::to_linear(float v) const {
     return v;
 }
 
-float ColorEncoding::quantize8(float v) const {
+float ColorEncoding::quantize8(float v) const { return decode8(code8(v)); }
+
+Decode8Table::Decode8Table(const ColorEncoding& e) : enc_(e) {
+    for (int k = 0; k < 256; ++k) {
+        inputs_[size_t(k)] = float(k) / 255;
+        decoded_[size_t(k)] = e.decode8(float(k));
+    }
+}
+
+float ColorEncoding::code8(float v) const {
     float code = 0;  // pbrt-v4's uint8 code, as a float
     switch (kind) {
         case Kind::kSrgb:
@@ -115,7 +124,7 @@ float ColorEncoding::quantize8(float v) const {
             break;
         }
     }
-    return to_linear(code / 255);
+    return code;
 }
 
 RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) {
@@ -156,11 +165,12 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
         if (i % size_t(nc) < used && std::abs(c - std::round(c)) > 1e-3f) img.eight_bit = false;
     }
     img.rgb.resize(size_t(img.width) * size_t(img.height) * 3);
+    const Decode8Table table(encoding);
     for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i) {
         const float* p = &px[i * size_t(nc)];
         for (int c = 0; c < 3; ++c) {
             const float v = nc >= 3 ? p[c] : p[0];
-            img.rgb[3 * i + size_t(c)] = decode ? encoding.to_linear(v) : v;
+            img.rgb[3 * i + size_t(c)] = decode ? table.to_linear(v) : v;
         }
     }
     return img;
@@ -169,9 +179,8 @@ RgbImage read_rgb_image(const std::string& path, const ColorEncoding& encoding) 
 ImageSpectrumTexture::ImageSpectrumTexture(const RgbImage& image, const ImageTextureOptions& opt)
     : w_(image.width), h_(image.height), opt_(opt),
       mip_(image.width, image.height, image.rgb, opt.wrap, opt.pyramid,
-           image.eight_bit ? std::function<float(float)>([enc = image.encoding](float v) {
-               return enc.quantize8(v);
-           })
+           image.eight_bit ? std::function<float(float)>([table = Decode8Table(image.encoding)](
+                                                              float v) { return table.quantize8(v); })
                            : std::function<float(float)>()) {}
 
 Vec3f ImageSpectrumTexture::finish(const Vec3f& f) const {

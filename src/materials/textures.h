@@ -91,6 +91,29 @@ struct ColorEncoding {
     /// (ColorEncoding::FromLinear: sRGB rounds the encoded value, linear rounds v·255, gamma
     /// goes through a 1024-entry inverse table), then decoded again.
     float quantize8(float linear) const;
+    /// The code (0…255, as a float) quantize8 stores; quantize8(v) = decode8(code8(v)).
+    float code8(float linear) const;
+    /// to_linear(code / 255) of a code 0…255 (as a float), as quantize8 decodes it.
+    float decode8(float code) const { return to_linear(code / 255); }
+};
+
+/// ColorEncoding::quantize8 and to_linear of 8-bit inputs with the 256 decoded values computed
+/// once (a texture's load decodes every texel of every MIP level; each is a powf): the same
+/// floats as the encoding's own functions, only faster.
+class Decode8Table {
+public:
+    explicit Decode8Table(const ColorEncoding& e);
+    /// e.quantize8(v): the encoding's code, decoded from the table.
+    float quantize8(float v) const { return decoded_[size_t(enc_.code8(v))]; }
+    /// e.to_linear(v): from the table when v is exactly the float code / 255 of a code.
+    float to_linear(float v) const {
+        const long k = std::lround(v * 255);
+        return k >= 0 && k <= 255 && inputs_[size_t(k)] == v ? decoded_[size_t(k)] : enc_.to_linear(v);
+    }
+
+private:
+    ColorEncoding enc_;
+    std::array<float, 256> inputs_{}, decoded_{};
 };
 
 /// Linear RGB texels, row-major, row 0 = the top row of the file.

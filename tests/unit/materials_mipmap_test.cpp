@@ -3,6 +3,9 @@
 // and the filtered checkerboard weight.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cstdint>
+
 #include <cmath>
 #include <random>
 
@@ -192,6 +195,29 @@ TEST(MipMap, EightBitLevelsAreStoredAsCodesAgain) {
     EXPECT_NEAR(stored, 0.5029f, 1e-4f);
     img.eight_bit = false;  // a float file keeps the exact mean
     EXPECT_EQ(ImageSpectrumTexture(img, {}).mipmap().texel(1, 0, 0).x, 0.5f);
+}
+
+TEST(MipMap, Decode8TableGivesTheEncodingsOwnFloats) {
+    // The table behind 8-bit texture loading: the same bits as ColorEncoding's to_linear and
+    // quantize8, for every code and for values between codes, in every encoding.
+    for (const char* name : {"sRGB", "linear", "gamma 2.2"}) {
+        const ColorEncoding e = *ColorEncoding::parse(name);
+        const Decode8Table t(e);
+        for (int c = 0; c < 256; ++c) {
+            const float v = float(c) / 255;
+            ASSERT_EQ(std::bit_cast<uint32_t>(t.to_linear(v)), std::bit_cast<uint32_t>(e.to_linear(v)))
+                << name << " code " << c;
+        }
+        uint32_t state = 12345;
+        for (int i = 0; i < 20000; ++i) {
+            state = state * 1664525u + 1013904223u;
+            const float v = float(state >> 8) * 0x1p-24f * 1.1f;  // [0, 1.1): off-code values too
+            ASSERT_EQ(std::bit_cast<uint32_t>(t.to_linear(v)), std::bit_cast<uint32_t>(e.to_linear(v)))
+                << name << " " << v;
+            ASSERT_EQ(std::bit_cast<uint32_t>(t.quantize8(v)), std::bit_cast<uint32_t>(e.quantize8(v)))
+                << name << " " << v;
+        }
+    }
 }
 
 TEST(MipMap, CheckerboardWeightFiltersOverTheFootprint) {
