@@ -5,7 +5,9 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 #include <utility>
+#include <vector>
 
 namespace tessera {
 
@@ -60,6 +62,24 @@ float windowed_sinc(float x, float radius, float tau) {
     return sinc(x) * sinc(x / tau);
 }
 
+/// body(begin, end) over [0, n), split into one contiguous share per hardware thread (every
+/// element is computed from the input alone, so the split changes no value); one share when n is
+/// below 2·grain. Building the pyramids is most of a textured scene's load time.
+template <class F>
+void parallel_ranges(size_t n, size_t grain, F&& body) {
+    const size_t hw = std::max(1u, std::thread::hardware_concurrency());
+    const size_t parts = std::min(hw, std::max<size_t>(1, n / grain));
+    if (parts <= 1) {
+        body(size_t(0), n);
+        return;
+    }
+    std::vector<std::thread> pool;
+    for (size_t p = 1; p < parts; ++p)
+        pool.emplace_back([&body, n, p, parts] { body(n * p / parts, n * (p + 1) / parts); });
+    body(size_t(0), n / parts);
+    for (std::thread& t : pool) t.join();
+}
+
 /// Source index of tap j of each output texel along one axis after wrapping; −1 where the tap
 /// falls outside under kBlack.
 std::vector<std::array<int, 4>> tap_indices(const std::vector<ResampleWeight>& w, int res,
@@ -79,34 +99,42 @@ MipLevel resize_up(int w, int h, const std::vector<float>& in, int nw, int nh, W
     const std::vector<ResampleWeight> xw = resample_weights(w, nw), yw = resample_weights(h, nh);
     const auto xi = tap_indices(xw, w, wrap), yi = tap_indices(yw, h, wrap);
     std::vector<float> xbuf(size_t(h) * size_t(nw) * 3);
-    for (int y = 0; y < h; ++y) {
-        const float* row = &in[3 * size_t(y) * size_t(w)];
-        float* out = &xbuf[3 * size_t(y) * size_t(nw)];
-        for (int x = 0; x < nw; ++x) {
-            const ResampleWeight& r = xw[size_t(x)];
-            const std::array<int, 4>& t = xi[size_t(x)];
-            for (int c = 0; c < 3; ++c) {
-                const auto at = [&](int j) { return t[size_t(j)] < 0 ? 0.0f : row[3 * t[size_t(j)] + c]; };
-                out[3 * x + c] = r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3);
+    parallel_ranges(size_t(h), 16, [&](size_t y0, size_t y1) {
+        for (int y = int(y0); y < int(y1); ++y) {
+            const float* row = &in[3 * size_t(y) * size_t(w)];
+            float* out = &xbuf[3 * size_t(y) * size_t(nw)];
+            for (int x = 0; x < nw; ++x) {
+                const ResampleWeight& r = xw[size_t(x)];
+                const std::array<int, 4>& t = xi[size_t(x)];
+                for (int c = 0; c < 3; ++c) {
+                    const auto at = [&](int j) {
+                        return t[size_t(j)] < 0 ? 0.0f : row[3 * t[size_t(j)] + c];
+                    };
+                    out[3 * x + c] =
+                        r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3);
+                }
             }
         }
-    }
+    });
     MipLevel out;
     out.width = nw;
     out.height = nh;
     out.rgb.resize(size_t(nw) * size_t(nh) * 3);
-    for (int y = 0; y < nh; ++y) {
-        const ResampleWeight& r = yw[size_t(y)];
-        const std::array<int, 4>& t = yi[size_t(y)];
-        const float* rows[4];
-        for (int j = 0; j < 4; ++j)
-            rows[j] = t[size_t(j)] < 0 ? nullptr : &xbuf[3 * size_t(t[size_t(j)]) * size_t(nw)];
-        float* dst = &out.rgb[3 * size_t(y) * size_t(nw)];
-        for (int k = 0; k < 3 * nw; ++k) {
-            const auto at = [&](int j) { return rows[j] ? rows[j][k] : 0.0f; };
-            dst[k] = std::max(0.0f, r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3));
+    parallel_ranges(size_t(nh), 16, [&](size_t y0, size_t y1) {
+        for (int y = int(y0); y < int(y1); ++y) {
+            const ResampleWeight& r = yw[size_t(y)];
+            const std::array<int, 4>& t = yi[size_t(y)];
+            const float* rows[4];
+            for (int j = 0; j < 4; ++j)
+                rows[j] = t[size_t(j)] < 0 ? nullptr : &xbuf[3 * size_t(t[size_t(j)]) * size_t(nw)];
+            float* dst = &out.rgb[3 * size_t(y) * size_t(nw)];
+            for (int k = 0; k < 3 * nw; ++k) {
+                const auto at = [&](int j) { return rows[j] ? rows[j][k] : 0.0f; };
+                dst[k] = std::max(
+                    0.0f, r.w[0] * at(0) + r.w[1] * at(1) + r.w[2] * at(2) + r.w[3] * at(3));
+            }
         }
-    }
+    });
     return out;
 }
 
@@ -200,7 +228,9 @@ RgbMipMap::RgbMipMap(int width, int height, const std::vector<float>& rgb, WrapM
     for (int i = 1; i < n; ++i) levels_.push_back(downsample(levels_.back()));
     if (store)
         for (MipLevel& l : levels_)
-            for (float& v : l.rgb) v = store(v);
+            parallel_ranges(l.rgb.size(), size_t(1) << 15, [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) l.rgb[i] = store(l.rgb[i]);
+            });
 }
 
 Vec3f RgbMipMap::texel(int level, int x, int y) const {
