@@ -7,7 +7,7 @@
 # Environment: BUILD_DIR (default build, or build-<san> with TESSERA_SANITIZE), JOBS (default
 #              nproc), TESSERA_SANITIZE (run the main suite under that sanitizer),
 #              TESSERA_SKIP_TSAN=1 (skip the TSan step), TSAN_FILTER (gtest filter, default
-#              'Render*:*Queue*:*Sampler*:*Batch*'); tests/tsan.supp is used if present;
+#              'Render*:*Queue*:*Sampler*:*Batch*:*PartialMerge*:*MipMap*'); tests/tsan.supp is used if present;
 #              TESSERA_SKIP_ASAN=1 (skip the ASan+UBSan step); TESSERA_FUZZ_SECONDS=N (also
 #              run every libFuzzer harness N s with scripts/fuzz; off by default: the fuzz
 #              build and 7 × 30 s do not fit the CI budget, the regression inputs run as unit).
@@ -25,7 +25,7 @@ else
 fi
 [[ "$build_dir" = /* ]] || build_dir="$repo_root/$build_dir"
 tsan_dir="$repo_root/build-thread"
-tsan_filter="${TSAN_FILTER:-Render*:*Queue*:*Sampler*:*Batch*}"
+tsan_filter="${TSAN_FILTER:-Render*:*Queue*:*Sampler*:*Batch*:*PartialMerge*:*MipMap*}"
 
 setup_status="not run"
 ctest_status="not run"

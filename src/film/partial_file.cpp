@@ -362,7 +362,19 @@ void parse_tail(Reader& rd, PartialHeader& h, PixelStatsBuffer* stats) {
 /// add that the compiler vectorises; a block with one is undone (wrapping subtraction is exact)
 /// and redone by fixed_add, so the result is fixed_add's in every case.
 // One clone per vector width, picked on the running CPU (the add is most of a merge's CPU).
-__attribute__((target_clones("avx512f", "avx2", "default")))
+// Not under ThreadSanitizer: the clones' ifunc resolver runs while the dynamic loader relocates
+// the executable, before TSan's runtime is up, and crashes there (every TSan binary did).
+#if defined(__SANITIZE_THREAD__)
+#define TESSERA_ADD_ROW_CLONES
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define TESSERA_ADD_ROW_CLONES
+#endif
+#endif
+#ifndef TESSERA_ADD_ROW_CLONES
+#define TESSERA_ADD_ROW_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+TESSERA_ADD_ROW_CLONES
 void add_row(int64_t* d, const unsigned char* s, size_t n, uint64_t& saturated) {
     constexpr size_t kBlock = 512;
     constexpr uint64_t kSign = uint64_t(1) << 63;

@@ -27,7 +27,10 @@ Film random_film(uint32_t seed, const IntRect& region, bool huge) {
     std::mt19937_64 rng(seed);
     for (int64_t& v : f.accum().data()) {
         v = int64_t(rng() >> 20) - (int64_t(1) << 43);
-        if (huge && rng() % 7 == 0) v = (rng() % 2 ? kFixedMax : kFixedMin) - int64_t(rng() % 1000);
+        if (huge && rng() % 7 == 0) {  // within 1000 of either end of the range, inside it
+            const int64_t d = int64_t(rng() % 1000);
+            v = rng() % 2 ? kFixedMax - d : kFixedMin + d;
+        }
     }
     f.accum().add_overflows(seed % 3);
     return f;
