@@ -235,18 +235,7 @@ int render(const RenderCommandOptions& cmdline) {
     ExrOptions eo;
     eo.half = o.half;
 
-    SamplerOptions so;
-    so.kind = o.sampler == "stochastic" ? SamplerOptions::Kind::kStochastic : SamplerOptions::Kind::kTiled;
-    so.threads = threads;
-    so.tile_size = o.tile_size;
-    so.tile_multiplier = o.tile_multiplier;
-    so.queues = o.render_queues == "per-thread" ? SamplerOptions::Queues::kPerThread
-                                                : SamplerOptions::Queues::kShared;
-    so.sample_begin = sample_begin;
-    so.sample_end = unlimited ? sample_begin + 1 : sample_end;
-    so.unlimited = unlimited;
-    so.adaptive = job->adaptive;
-    so.adaptive_params = job->adaptive_params;
+    SamplerOptions so = sampler_options(o, *job);
     if (job->adaptive) {
         const AdaptiveParams& a = job->adaptive_params;
         md["adaptive"] = fmt::format("threshold={:.9g},min_spp={},step={}", a.threshold, a.min_spp,

@@ -269,4 +269,21 @@ std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& o) {
     return job;
 }
 
+SamplerOptions sampler_options(const RenderCommandOptions& o, const RenderJob& job) {
+    SamplerOptions so;
+    so.kind = o.sampler == "stochastic" ? SamplerOptions::Kind::kStochastic
+                                        : SamplerOptions::Kind::kTiled;
+    so.threads = job.threads;
+    so.tile_size = o.tile_size;
+    so.tile_multiplier = o.tile_multiplier;
+    so.queues = o.render_queues == "per-thread" ? SamplerOptions::Queues::kPerThread
+                                                : SamplerOptions::Queues::kShared;
+    so.sample_begin = job.sample_begin;
+    so.sample_end = job.unlimited ? job.sample_begin + 1 : job.sample_end;
+    so.unlimited = job.unlimited;
+    so.adaptive = job.adaptive;
+    so.adaptive_params = job.adaptive_params;
+    return so;
+}
+
 }  // namespace tessera

@@ -14,6 +14,7 @@
 #include "film/filter.h"
 #include "film/pixel_stats.h"
 #include "film/splatter.h"
+#include "render/image_sampler.h"
 #include "scene/scene_builder.h"
 #include "scene/scene_desc.h"
 
@@ -48,5 +49,10 @@ struct RenderJob {
 /// Parses and builds the scene and resolves the options. Throws SceneError (scene problems,
 /// with file:line:col) or FlagError (naming the flag).
 std::unique_ptr<RenderJob> make_render_job(const RenderCommandOptions& options);
+
+/// The image sampler's settings for a job: the sampler, tile and queue flags of `options`, the
+/// job's threads, sample range (one sample per round for --spp 0) and adaptive rule. What
+/// `tessera render`, the in-process tests and the benchmarks all render with.
+SamplerOptions sampler_options(const RenderCommandOptions& options, const RenderJob& job);
 
 }  // namespace tessera

@@ -43,20 +43,13 @@ struct Rendered {
     uint64_t samples = 0;
 };
 
-Rendered render_once(const RenderCommandOptions& o, const RenderJob*& job_out,
-                     std::unique_ptr<RenderJob>& job) {
+/// Renders as `tessera render` does (the job stays in `job`: the replay needs its scene).
+Rendered render_once(const RenderCommandOptions& o, std::unique_ptr<RenderJob>& job) {
     job = make_render_job(o);
-    RenderJob& j = *job;
+    const RenderJob& j = *job;
     Film film(j.layout, j.width, j.height, j.region);
-    SamplerOptions so;
-    so.threads = j.threads;
-    so.tile_size = o.tile_size;
-    so.tile_multiplier = o.tile_multiplier;
-    so.sample_begin = j.sample_begin;
-    so.sample_end = j.sample_end;
     ImageSampler sampler;
-    const SamplerStats st = sampler.run(*j.source, *j.splatter, film, so);
-    job_out = job.get();
+    const SamplerStats st = sampler.run(*j.source, *j.splatter, film, sampler_options(o, j));
     return {st.wall_seconds, st.samples};
 }
 
@@ -100,13 +93,12 @@ int main(int argc, char** argv) {
         // 1. The render's own speed, log off.
         std::vector<double> render_rates;
         std::unique_ptr<RenderJob> job;
-        const RenderJob* j = nullptr;
         for (int r = 0; r < repeat; ++r) {
-            const Rendered rr = render_once(o, j, job);
+            const Rendered rr = render_once(o, job);
             render_rates.push_back(double(rr.samples) / rr.seconds);
         }
-        const int threads = j->threads;
-        const uint64_t spp = j->sample_end - j->sample_begin;
+        const int threads = job->threads;
+        const uint64_t spp = job->sample_end - job->sample_begin;
 
         // 2. Its rays, from a render at log_spp (same scene, same seed: the first log_spp samples
         // of every pixel are those of the timed render).
@@ -114,7 +106,7 @@ int main(int argc, char** argv) {
         lo.spp = log_spp ? log_spp : std::min<uint64_t>(spp, 8);
         RayLog log;
         EmbreeScene::set_ray_log(&log);
-        const Rendered logged = render_once(lo, j, job);
+        const Rendered logged = render_once(lo, job);
         EmbreeScene::set_ray_log(nullptr);
         const std::vector<RayLog::Entry> rays = log.take();
         uint64_t shadow = 0;
@@ -122,7 +114,7 @@ int main(int argc, char** argv) {
         const uint64_t closest = rays.size() - shadow;
 
         // 3. The same rays through Embree alone, on as many threads, each a contiguous share.
-        const EmbreeScene& embree = j->built.scene->accel();
+        const EmbreeScene& embree = job->built.scene->accel();
         std::vector<double> replay_seconds;
         uint64_t hits = 0;
         for (int r = 0; r < repeat; ++r) {

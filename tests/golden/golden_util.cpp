@@ -20,20 +20,8 @@ RenderRun render(const RenderCommandOptions& o) {
     r.job = make_render_job(o);
     RenderJob& j = *r.job;
     r.film = std::make_unique<Film>(j.layout, j.width, j.height, j.region);
-    SamplerOptions so;
-    so.kind = o.sampler == "stochastic" ? SamplerOptions::Kind::kStochastic
-                                        : SamplerOptions::Kind::kTiled;
-    so.threads = j.threads;
-    so.tile_size = o.tile_size;
-    so.tile_multiplier = o.tile_multiplier;
-    so.queues = o.render_queues == "per-thread" ? SamplerOptions::Queues::kPerThread
-                                                : SamplerOptions::Queues::kShared;
-    so.sample_begin = j.sample_begin;
-    so.sample_end = j.sample_end;
-    so.adaptive = j.adaptive;
-    so.adaptive_params = j.adaptive_params;
     ImageSampler sampler;
-    r.stats = sampler.run(*j.source, *j.splatter, *r.film, so);
+    r.stats = sampler.run(*j.source, *j.splatter, *r.film, sampler_options(o, j));
     return r;
 }
 
